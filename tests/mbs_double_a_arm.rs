@@ -303,3 +303,55 @@ fn cylindrical_variant_stays_planar_but_a_tiny_perturbation_grows() {
         out_of_plane(&car)
     );
 }
+
+/// The Schur complement is factorised once per step (shared by the step's four stages, its
+/// projection and the outputs at its end through iterative refinement), never refactorised on a
+/// random road, and refining instead of refactorising changes the response only at round-off level.
+#[test]
+fn one_factorisation_per_step_with_refinement() {
+    let f = SignalSpec::Iso8608 {
+        speed: 20.0,
+        seed: 7,
+        gd0: 256e-6,
+        fade_in: 0.2,
+    }
+    .time_function("road")
+    .unwrap();
+    let run = |refine: bool| {
+        let mut car =
+            QuarterCar::new(&QuarterCarParams::default(), Road::External { z0: 0.0 }).unwrap();
+        if !refine {
+            // A zero refinement budget makes every solve away from the factorised state refactorise.
+            car.system_mut().settings.max_refinements = 0;
+        }
+        let before = car.system().solver_stats();
+        let mut a1 = Vec::new();
+        for k in 0..2000 {
+            let [z, dz, _] = f.eval(k as f64 * 1e-3);
+            car.set_road_linear(z, dz);
+            car.advance(1e-3, 1e-3).unwrap();
+            a1.push(car.outputs().a1);
+            let (p, v) = car.system().violation();
+            assert!(p < 1e-8 && v < 1e-8, "violation {p:e} {v:e}");
+        }
+        let after = car.system().solver_stats();
+        (a1, after.factorizations - before.factorizations, after)
+    };
+    let (refined, factorizations, stats) = run(true);
+    println!("2000 steps with outputs: {stats:?}");
+    assert_eq!(factorizations, 2000, "{stats:?}");
+    assert_eq!(stats.refactorizations, 0, "{stats:?}");
+    let (direct, direct_factorizations, direct_stats) = run(false);
+    println!("without refinement: {direct_stats:?}");
+    assert!(direct_factorizations > 3 * 2000, "{direct_stats:?}");
+    let rms = (direct.iter().map(|x| x * x).sum::<f64>() / direct.len() as f64).sqrt();
+    let diff = (refined
+        .iter()
+        .zip(&direct)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        / direct.len() as f64)
+        .sqrt();
+    println!("refined vs refactorised: RMS difference of a1 {:.2e} of RMS", diff / rms);
+    assert!(diff < 1e-8 * rms, "{diff} vs {rms}");
+}

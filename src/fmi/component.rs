@@ -524,11 +524,14 @@ impl Component {
                 end = stop;
             }
         }
-        self.refresh();
+        // No refresh of the outputs first: a model's step depends on its state and inputs only,
+        // and the outputs are recalculated lazily after it.
         match self.model.do_step(now, end - now, &self.logger) {
             Ok(()) => {
                 self.clock.time = end;
                 self.clock.last_successful_time = end;
+                // The model's step leaves its outputs consistent with the new state.
+                self.clock.dirty = false;
                 Ok(())
             }
             Err(StepFailure::Discard {
@@ -537,6 +540,7 @@ impl Component {
             }) => {
                 self.clock.time = reached_time;
                 self.clock.last_successful_time = reached_time;
+                self.clock.dirty = false;
                 self.clock.state = FmiState::StepFailed;
                 Err(FmiError::discard(format!(
                     "fmi2DoStep: step from {now} to {end} stopped at t = {reached_time}: {reason}"

@@ -267,7 +267,8 @@ pub trait Model: Clone + Send + 'static {
     /// fmi2ExitInitializationMode: compute the initial state (e.g. static equilibrium).
     fn initialize(&mut self, start_time: f64, logger: &Logger) -> Result<(), ModelError>;
 
-    /// Advances from `time` by `step` (> 0). Must not allocate.
+    /// Advances from `time` by `step` (> 0) with the inputs as last set ([`Model::calculate`] is not
+    /// called first), and leaves the outputs consistent with the new state. Must not allocate.
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepFailure>;
 
     /// The model's part of a serialized FMU state: everything [`Model::read_state`] needs to

@@ -5,12 +5,21 @@
 /// diagonal are treated as zero: the corresponding (redundant) unknowns are set to zero in
 /// [`PivotedCholesky::solve`], which gives an exact solution whenever the right-hand side is
 /// consistent (as it is for the constraint equations of a redundantly constrained mechanism).
+///
+/// The factorisation also forms the explicit inverse L⁻ᵀ L⁻¹ of the leading block: the engine
+/// solves many times per factorisation (refinement sweeps), and a matrix-vector product has no
+/// dependency chain, while triangular substitutions are bound by the latency of each row.
 #[derive(Debug, Clone)]
 pub struct PivotedCholesky {
     n: usize,
-    /// Row-major n × n; the lower triangle holds L after factorisation.
+    /// Row-major n × n; after factorisation the lower triangle holds L.
     a: Vec<f64>,
+    /// Row-major n × n: L⁻¹ (lower triangle), and (P A Pᵀ)⁻¹ of the leading rank × rank block.
+    l_inverse: Vec<f64>,
+    inverse: Vec<f64>,
     perm: Vec<usize>,
+    /// 1 / L_kk: the substitutions multiply, a division on their critical path costs 4x more.
+    inv_diag: Vec<f64>,
     work: Vec<f64>,
     rank: usize,
     rel_tol: f64,
@@ -21,7 +30,10 @@ impl PivotedCholesky {
         Self {
             n,
             a: vec![0.0; n * n],
+            l_inverse: vec![0.0; n * n],
+            inverse: vec![0.0; n * n],
             perm: (0..n).collect(),
+            inv_diag: vec![0.0; n],
             work: vec![0.0; n],
             rank: 0,
             rel_tol,
@@ -40,7 +52,7 @@ impl PivotedCholesky {
     }
 
     /// Factorises the matrix currently stored in [`Self::matrix_mut`] (only the lower triangle is
-    /// read; it is overwritten by L).
+    /// read; it is overwritten by L), and the inverse used by [`Self::solve`].
     pub fn factorize(&mut self) {
         let n = self.n;
         let a = &mut self.a;
@@ -74,11 +86,12 @@ impl PivotedCholesky {
             }
             let d = dmax.sqrt();
             a[k * n + k] = d;
+            self.inv_diag[k] = 1.0 / d;
             // Column k of L, copied contiguous so the update below runs over slices
             // (no strided access, no bounds checks in the inner loop).
             let column = &mut self.work;
             for i in k + 1..n {
-                a[i * n + k] /= d;
+                a[i * n + k] *= self.inv_diag[k];
                 column[i] = a[i * n + k];
             }
             for i in k + 1..n {
@@ -91,35 +104,80 @@ impl PivotedCholesky {
                 }
             }
         }
+        self.form_inverse();
+    }
+
+    /// L⁻¹ row by row (row i = −(Σ_k L_ik row_k of L⁻¹) / L_ii), then L⁻ᵀ L⁻¹ as a sum of
+    /// outer products of the rows of L⁻¹; every inner loop is a contiguous axpy.
+    fn form_inverse(&mut self) {
+        let (n, r) = (self.n, self.rank);
+        let (l, li, acc) = (&self.a, &mut self.l_inverse, &mut self.work);
+        for i in 0..r {
+            acc[..i].fill(0.0);
+            for k in 0..i {
+                let lik = l[i * n + k];
+                if lik != 0.0 {
+                    let row_k = &li[k * n..=k * n + k];
+                    for (a, &x) in acc[..=k].iter_mut().zip(row_k) {
+                        *a += lik * x;
+                    }
+                }
+            }
+            let d = self.inv_diag[i];
+            for (x, &a) in li[i * n..i * n + i].iter_mut().zip(&acc[..i]) {
+                *x = -d * a;
+            }
+            li[i * n + i] = d;
+        }
+        let inv = &mut self.inverse;
+        for p in 0..r {
+            inv[p * n..p * n + r].fill(0.0);
+        }
+        for k in 0..r {
+            let row_k = &li[k * n..=k * n + k];
+            for (p, &c) in row_k.iter().enumerate() {
+                if c != 0.0 {
+                    for (x, &y) in inv[p * n..=p * n + k].iter_mut().zip(row_k) {
+                        *x += c * y;
+                    }
+                }
+            }
+        }
     }
 
     /// Solves A x = b in place (`x` holds b on entry); redundant unknowns are zero.
     pub fn solve(&mut self, x: &mut [f64]) {
-        let (n, r, a, y) = (self.n, self.rank, &self.a, &mut self.work);
+        let (n, r, y) = (self.n, self.rank, &mut self.work);
         for i in 0..n {
             y[i] = x[self.perm[i]];
         }
-        for i in 0..r {
-            let mut s = y[i];
-            for k in 0..i {
-                s -= a[i * n + k] * y[k];
-            }
-            y[i] = s / a[i * n + i];
-        }
-        for yi in y.iter_mut().take(n).skip(r) {
-            *yi = 0.0;
-        }
-        for i in (0..r).rev() {
-            let mut s = y[i];
-            for k in i + 1..r {
-                s -= a[k * n + i] * y[k];
-            }
-            y[i] = s / a[i * n + i];
-        }
         for i in 0..n {
-            x[self.perm[i]] = y[i];
+            x[self.perm[i]] = if i < r {
+                dot(&self.inverse[i * n..i * n + r], &y[..r])
+            } else {
+                0.0
+            };
         }
     }
+}
+
+/// Dot product with four independent accumulators: a single running sum is bound by the latency
+/// of the floating-point add, four keep the pipeline busy.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = a4
+        .remainder()
+        .iter()
+        .zip(b4.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    let mut acc = [0.0; 4];
+    for (x, y) in a4.zip(b4) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 #[cfg(test)]

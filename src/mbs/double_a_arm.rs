@@ -277,6 +277,15 @@ impl QuarterCar {
         self.system.inputs_mut().set(self.road, t, z, dz);
     }
 
+    /// Road height z_A and rate at the current time, held as z + dz (t − t_set) with no curvature
+    /// estimate: the motion then depends on (state, z, dz) alone, as an FMU's must.
+    pub fn set_road_linear(&mut self, z: f64, dz: f64) {
+        let t = self.system.time();
+        self.system
+            .inputs_mut()
+            .set_with_acceleration(self.road, t, z, dz, 0.0);
+    }
+
     /// Advances one communication interval `dt` with internal steps of at most `max_step`.
     pub fn advance(&mut self, dt: f64, max_step: f64) -> Result<(), MbsError> {
         self.system.advance(dt, max_step)

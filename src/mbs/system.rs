@@ -113,6 +113,11 @@ pub struct Settings {
     pub max_projection_iterations: usize,
     /// Relative pivot tolerance of the rank-revealing Schur factorisation.
     pub rank_tolerance: f64,
+    /// Relative residual |b − S x| / |b| at which iterative refinement of the acceleration solve
+    /// stops (the constraint-acceleration error it leaves is corrected by the projection).
+    pub refinement_tolerance: f64,
+    /// Refinement sweeps before S is refactorised at the current state.
+    pub max_refinements: usize,
 }
 
 impl Default for Settings {
@@ -121,8 +126,21 @@ impl Default for Settings {
             projection_tolerance: 1e-10,
             max_projection_iterations: 10,
             rank_tolerance: 1e-10,
+            refinement_tolerance: 1e-10,
+            max_refinements: 6,
         }
     }
+}
+
+/// Work counters of the Schur solves since the system was built.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SolverStats {
+    /// Factorisations of S (one per step, plus projections and refactorisations).
+    pub factorizations: u64,
+    /// Iterative-refinement sweeps with a factorisation from a nearby state.
+    pub refinements: u64,
+    /// Solves whose refinement stalled and that refactorised S.
+    pub refactorizations: u64,
 }
 
 /// Time derivative of one body state in an RK stage.
@@ -156,12 +174,20 @@ struct Workspace {
     w1: Vec<[Vector3<f64>; 2]>,
     w2: Vec<[Vector3<f64>; 2]>,
     schur: PivotedCholesky,
+    /// Time and body poses the factorisation was built at: S depends on the poses only, so a
+    /// factorisation for the outputs at the end of a step serves the next step's first stage.
+    factorized_time: f64,
+    factorized_poses: Vec<(Vector3<f64>, UnitQuaternion<f64>)>,
     rhs: Vec<f64>,
     lambda: Vec<f64>,
+    /// Multipliers of a projection correction, and the residual of a refined solve.
+    correction: Vec<f64>,
+    residual: Vec<f64>,
     /// Per body: M⁻¹ h, then the accelerations (linear, angular).
     acc: Vec<[Vector3<f64>; 2]>,
-    /// Per body: projection correction.
+    /// Per body: M⁻¹ Φ_qᵀ x of a solve or correction.
     delta: Vec<[Vector3<f64>; 2]>,
+    stats: SolverStats,
     start: Vec<BodyState>,
     rates: [Vec<Rate>; 4],
 }
@@ -225,10 +251,15 @@ impl System {
             w1: vec![[Vector3::zeros(); 2]; nc],
             w2: vec![[Vector3::zeros(); 2]; nc],
             schur: PivotedCholesky::new(nc, Settings::default().rank_tolerance),
+            factorized_time: f64::NAN,
+            factorized_poses: vec![(Vector3::zeros(), UnitQuaternion::identity()); n],
             rhs: vec![0.0; nc],
             lambda: vec![0.0; nc],
+            correction: vec![0.0; nc],
+            residual: vec![0.0; nc],
             acc: vec![[Vector3::zeros(); 2]; n],
             delta: vec![[Vector3::zeros(); 2]; n],
+            stats: SolverStats::default(),
             start: model.initial.clone(),
             rates: std::array::from_fn(|_| vec![Rate::default(); n]),
         };
@@ -298,6 +329,9 @@ impl System {
     pub fn violation(&self) -> (f64, f64) {
         self.violation
     }
+    pub fn solver_stats(&self) -> SolverStats {
+        self.ws.stats
+    }
     /// Lagrange multipliers from the last dynamics evaluation.
     pub fn lambda(&self) -> &[f64] {
         &self.ws.lambda
@@ -360,12 +394,16 @@ impl System {
         ]
     }
 
-    /// Builds and factorises S = Φ_q M⁻¹ Φ_qᵀ from the current rows (and W = M⁻¹ Φ_qᵀ).
-    fn factorize_schur(&mut self) {
+    /// Global inverse inertia A J'⁻¹ Aᵀ of every body at its current orientation.
+    fn update_inverse_inertia(&mut self) {
         for (i, s) in self.states.as_slice().iter().enumerate() {
             let a = s.rotation();
             self.ws.inv_inertia[i] = a * self.inv_inertia_body[i] * a.transpose();
         }
+    }
+
+    /// Builds and factorises S = Φ_q M⁻¹ Φ_qᵀ from the current rows and inverse inertias.
+    fn factorize_schur(&mut self) {
         for (j, range) in self.joint_rows.iter().enumerate() {
             let (b1, b2) = self.row_bodies(j);
             for r in range.clone() {
@@ -381,6 +419,8 @@ impl System {
             joint_rows,
             joints,
             ws,
+            time,
+            states,
             ..
         } = self;
         let a = ws.schur.matrix_mut();
@@ -424,21 +464,99 @@ impl System {
             }
         }
         ws.schur.factorize();
+        ws.stats.factorizations += 1;
+        ws.factorized_time = *time;
+        for (pose, s) in ws.factorized_poses.iter_mut().zip(states.as_slice()) {
+            *pose = (s.position(), s.orientation());
+        }
     }
 
-    /// Adds −Σ_r W_r x_r to per-body generalized vectors `out` (i.e. −M⁻¹ Φ_qᵀ x).
-    fn subtract_weighted(&self, x: &[f64], out: &mut [[Vector3<f64>; 2]]) {
+    /// Factorises S unless the stored factorisation belongs to exactly the current time and poses
+    /// (bitwise, so the result is the same as refactorising).
+    fn ensure_factorization(&mut self) {
+        let current = self.ws.factorized_time.to_bits() == self.time.to_bits()
+            && self
+                .ws
+                .factorized_poses
+                .iter()
+                .zip(self.states.as_slice())
+                .all(|(&(r, q), s)| {
+                    let (r2, q2) = (s.position(), s.orientation());
+                    r.iter()
+                        .zip(r2.iter())
+                        .all(|(a, b)| a.to_bits() == b.to_bits())
+                        && q.coords
+                            .iter()
+                            .zip(q2.coords.iter())
+                            .all(|(a, b)| a.to_bits() == b.to_bits())
+                });
+        if !current {
+            self.factorize_schur();
+        }
+    }
+
+    /// `out` = M⁻¹ Φ_qᵀ x per body, from the current rows and inverse inertias.
+    fn inverse_mass_jacobian_transpose(&self, x: &[f64], out: &mut [[Vector3<f64>; 2]]) {
+        out.fill([Vector3::zeros(); 2]);
         for (j, range) in self.joint_rows.iter().enumerate() {
             let (b1, b2) = self.row_bodies(j);
             for r in range.clone() {
-                for (b, w) in [(b1, &self.ws.w1[r]), (b2, &self.ws.w2[r])] {
+                let row = &self.ws.rows[r];
+                for (b, jac) in [(b1, &row.jac1), (b2, &row.jac2)] {
                     if let Some(b) = b {
-                        out[b][0] -= x[r] * w[0];
-                        out[b][1] -= x[r] * w[1];
+                        out[b][0] += x[r] * jac[0];
+                        out[b][1] += x[r] * jac[1];
                     }
                 }
             }
         }
+        for (b, o) in out.iter_mut().enumerate() {
+            *o = self.apply_inv_mass(b, o);
+        }
+    }
+
+    /// Solves S x = b for the S of the current rows. The stored factorisation may belong to a
+    /// nearby state (the start of the step): iterative refinement with exact, matrix-free products
+    /// S x = Φ_q M⁻¹ Φ_qᵀ x then converges by about three digits per sweep, so one factorisation
+    /// serves a whole RK4 step and its projection. If refinement stalls (a fast-moving mechanism)
+    /// S is refactorised here. Stops at |b − S x| ≤ `target`; with `warm_start`, `x` holds the
+    /// initial guess (e.g. λ of the previous RK stage).
+    fn solve_schur(&mut self, b: &[f64], x: &mut [f64], warm_start: bool, target: f64) {
+        if !warm_start {
+            x.copy_from_slice(b);
+            self.ws.schur.solve(x);
+        }
+        let mut residual = std::mem::take(&mut self.ws.residual);
+        let mut per_body = std::mem::take(&mut self.ws.delta);
+        let mut converged = false;
+        for sweep in 0..=self.settings.max_refinements {
+            self.inverse_mass_jacobian_transpose(x, &mut per_body);
+            let mut sum = 0.0;
+            for (j, range) in self.joint_rows.iter().enumerate() {
+                let (b1, b2) = self.row_bodies(j);
+                for r in range.clone() {
+                    residual[r] = b[r] - self.jacobian_times(r, b1, b2, &per_body);
+                    sum += residual[r] * residual[r];
+                }
+            }
+            if sum.sqrt() <= target {
+                converged = true;
+                break;
+            }
+            if sweep < self.settings.max_refinements {
+                self.ws.schur.solve(&mut residual);
+                x.iter_mut().zip(&residual).for_each(|(xi, ri)| *xi += ri);
+                self.ws.stats.refinements += 1;
+            }
+        }
+        if !converged {
+            self.ws.stats.refactorizations += 1;
+            self.factorize_schur();
+            x.copy_from_slice(b);
+            self.ws.schur.solve(x);
+        }
+        self.ws.residual = residual;
+        self.ws.delta = per_body;
     }
 
     /// Φ_q applied to per-body generalized vectors.
@@ -487,9 +605,18 @@ impl System {
 
     /// Solves the index-1 equations at the current state and time: fills accelerations and λ.
     pub fn evaluate_dynamics(&mut self) {
+        self.dynamics(true);
+    }
+
+    /// [`Self::evaluate_dynamics`]; with `refactorize` false the stored factorisation (from a
+    /// nearby state) is refined instead of rebuilt.
+    fn dynamics(&mut self, refactorize: bool) {
         self.evaluate_applied_forces();
         self.evaluate_rows();
-        self.factorize_schur();
+        self.update_inverse_inertia();
+        if refactorize {
+            self.ensure_factorization();
+        }
         for i in 0..self.bodies.len() {
             let s = self.states.body(i);
             let w = s.angular_velocity();
@@ -508,11 +635,20 @@ impl System {
                     self.jacobian_times(r, b1, b2, &self.ws.acc) - self.ws.rows[r].gamma;
             }
         }
-        self.ws.lambda.copy_from_slice(&self.ws.rhs);
-        self.ws.schur.solve(&mut self.ws.lambda);
-        let mut acc = std::mem::take(&mut self.ws.acc);
-        self.subtract_weighted(&self.ws.lambda, &mut acc);
-        self.ws.acc = acc;
+        let rhs = std::mem::take(&mut self.ws.rhs);
+        let mut lambda = std::mem::take(&mut self.ws.lambda);
+        let target =
+            self.settings.refinement_tolerance * rhs.iter().map(|v| v * v).sum::<f64>().sqrt();
+        self.solve_schur(&rhs, &mut lambda, !refactorize, target);
+        let mut reaction = std::mem::take(&mut self.ws.delta);
+        self.inverse_mass_jacobian_transpose(&lambda, &mut reaction);
+        for (a, d) in self.ws.acc.iter_mut().zip(&reaction) {
+            a[0] -= d[0];
+            a[1] -= d[1];
+        }
+        self.ws.delta = reaction;
+        self.ws.rhs = rhs;
+        self.ws.lambda = lambda;
     }
 
     /// Moves a body by a translation and a small global rotation vector.
@@ -524,6 +660,14 @@ impl System {
     /// Projects positions onto Φ = 0 and velocities onto Φ_q v = ν (mass-weighted minimum-norm
     /// corrections), and records the remaining violation.
     pub fn project(&mut self) -> Result<(), MbsError> {
+        self.evaluate_rows();
+        self.update_inverse_inertia();
+        self.ensure_factorization();
+        self.project_with_stored_factorization()
+    }
+
+    /// [`Self::project`] with the factorisation of a nearby state (see [`Self::solve_schur`]).
+    fn project_with_stored_factorization(&mut self) -> Result<(), MbsError> {
         let tol = self.settings.projection_tolerance;
         let mut iterations = 0;
         loop {
@@ -540,34 +684,39 @@ impl System {
                 });
             }
             iterations += 1;
-            self.factorize_schur();
+            self.update_inverse_inertia();
             for (r, row) in self.ws.rows.iter().enumerate() {
                 self.ws.rhs[r] = row.phi;
             }
-            self.correct(|s, d| Self::displace(s, d[0], d[1]));
+            self.correct(|s, d| Self::displace(s, -d[0], -d[1]));
         }
         let residual_pos = self.position_residual();
         if self.velocity_residual() > tol {
-            self.factorize_schur();
+            self.update_inverse_inertia();
             self.correct(|s, d| {
-                s.set_velocity(s.velocity() + d[0]);
-                s.set_angular_velocity(s.angular_velocity() + d[1]);
+                s.set_velocity(s.velocity() - d[0]);
+                s.set_angular_velocity(s.angular_velocity() - d[1]);
             });
         }
         self.violation = (residual_pos, self.velocity_residual());
         Ok(())
     }
 
-    /// Applies the correction −M⁻¹ Φ_qᵀ S⁻¹ rhs (with `ws.rhs` and the factorisation current).
+    /// Applies `apply(state, M⁻¹ Φ_qᵀ S⁻¹ rhs)` to every body (`ws.rhs` holds rhs).
     fn correct(&mut self, apply: impl Fn(&mut BodyState, &[Vector3<f64>; 2])) {
-        self.ws.schur.solve(&mut self.ws.rhs);
+        let rhs = std::mem::take(&mut self.ws.rhs);
+        let mut multiplier = std::mem::take(&mut self.ws.correction);
+        // The correction only has to bring the residual well below the projection tolerance.
+        let target = 1e-2 * self.settings.projection_tolerance;
+        self.solve_schur(&rhs, &mut multiplier, false, target);
         let mut delta = std::mem::take(&mut self.ws.delta);
-        delta.iter_mut().for_each(|d| *d = [Vector3::zeros(); 2]);
-        self.subtract_weighted(&self.ws.rhs, &mut delta);
+        self.inverse_mass_jacobian_transpose(&multiplier, &mut delta);
         for (i, d) in delta.iter().enumerate() {
             apply(self.states.body_mut(i), d);
         }
         self.ws.delta = delta;
+        self.ws.rhs = rhs;
+        self.ws.correction = multiplier;
     }
 
     /// Recomputes the constraint violation norms at the current state.
@@ -578,8 +727,9 @@ impl System {
 
     // ----- integration -----
 
+    /// RK stage `k`; only the first stage of a step factorises S (see [`Self::solve_schur`]).
     fn stage_rates(&mut self, k: usize) {
-        self.evaluate_dynamics();
+        self.dynamics(k == 0);
         for i in 0..self.bodies.len() {
             let s = self.states.body(i);
             let w = s.angular_velocity();
@@ -638,7 +788,7 @@ impl System {
         if !finite {
             return Err(MbsError::NonFinite { time: self.time });
         }
-        self.project()
+        self.project_with_stored_factorization()
     }
 
     /// Advances by a communication interval `dt` in equal substeps no longer than `max_step`.

@@ -269,7 +269,7 @@ impl Model for DoubleWishbone {
         self.ensure_built();
         let (z, dz) = (self.z_road, self.dz_road);
         self.outputs = self.car.as_mut().map(|car| {
-            car.set_road(z, dz);
+            car.set_road_linear(z, dz);
             car.outputs()
         });
     }
@@ -308,7 +308,7 @@ impl Model for DoubleWishbone {
             *slot = *state;
         }
         car.system_mut().set_time(time);
-        car.set_road(z, dz);
+        car.set_road_linear(z, dz);
         match car.advance(step, max_step) {
             Ok(()) => {
                 self.outputs = Some(car.outputs());
@@ -466,7 +466,7 @@ impl Model for DoubleWishbone {
                 }
                 car.system_mut().set_time(time);
                 let (z, dz) = (self.z_road, self.dz_road);
-                car.set_road(z, dz);
+                car.set_road_linear(z, dz);
                 self.outputs = Some(car.outputs());
             }
         }
