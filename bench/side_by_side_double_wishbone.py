@@ -11,13 +11,22 @@ Same machine, same run, same road (ISO 8608 class C, 20 m/s, 12 s):
     cubic Hermite interpolation of the same 1 ms (z, dz) table the FMU gets
     (differs from the analytic road by < 1e-4 % in the outputs, 2.5x faster).
     The Hermite figure is the one used for the ratio.
-(b) FMU through fmpy.simulate_fmu at its default settings (communication step =
+(b) FMU in a compiled host: `suspension-fmu run DoubleWishbone.fmu --input
+    road.csv` (this project's Rust FMI host: unzip, dlopen, fmi2 calling
+    sequence, all outputs read and written as CSV every 1 ms). Timed: the
+    whole process, and the time inside fmi2DoStep as the host measures it.
+    This pair (Exudyn's SolveDynamic vs the FMU's fmi2DoStep, both compiled
+    solvers) gives the headline ratio.
+(c) FMU through fmpy.simulate_fmu at its default settings (communication step =
     output interval = 1 ms, inputs z_road/dz_road as a 1 ms table), FMU
-    extracted once beforehand. To show fmpy's own overhead, the same 12 s are
-    also run with a bare FMU2Slave loop, and the time inside fmi2DoStep alone
-    is summed.
+    extracted once beforehand, and a bare FMU2Slave loop in Python: these show
+    what a Python host adds.
 
-Best of N repetitions for every figure. Prints a Markdown table.
+Exudyn and the compiled-host FMU run alternate within every repetition, so a
+change of machine speed during the run hits both. Best of N for every figure.
+OpenBLAS is limited to one thread: numpy's idle BLAS threads otherwise spin on
+this 2-core machine and steal time from whatever is being timed.
+Prints a Markdown table.
 
     python bench/side_by_side_double_wishbone.py [--repeat 3] [--t-end 12] [--fmu PATH]
 
@@ -27,9 +36,13 @@ from __future__ import annotations
 
 import argparse
 import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import platform
+import re
 import shlex
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
@@ -55,6 +68,33 @@ def bench_exudyn(t_end, h, repeat, hermite=False):
         total.append(time.perf_counter() - t0)
         solve.append(res["wall_time"])
     return min(solve), min(total), res
+
+
+def cli_path() -> Path:
+    """The release build of this project's CLI (built by `cargo run --release -- pack`)."""
+    return ROOT / "target" / "release" / "suspension-fmu"
+
+
+def bench_fmu_compiled_host(fmu_path, t_end, workdir, out_dt=1e-3):
+    """One `suspension-fmu run` of the FMU on the road table: (process wall time, seconds
+    inside fmi2DoStep, results as a dict of numpy arrays)."""
+    road = er.make_road("iso_C")
+    table = er.road_table(road, t_end, out_dt)
+    road_csv = Path(workdir) / "road.csv"
+    if not road_csv.exists():
+        np.savetxt(road_csv, np.column_stack([table["time"], table["z_road"], table["dz_road"]]),
+                   delimiter=",", header="time,z_road,dz_road", comments="", fmt="%.17g")
+    out_csv = Path(workdir) / "fmu_out.csv"
+    t0 = time.perf_counter()
+    done = subprocess.run([str(cli_path()), "run", str(fmu_path), "--input", str(road_csv),
+                           "--stop-time", repr(t_end), "--step", repr(out_dt), "--out", str(out_csv)],
+                          check=True, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    m = re.search(r"of which ([0-9.]+) s inside fmi2DoStep", done.stdout)
+    if not m:
+        raise RuntimeError(f"unexpected output of suspension-fmu run: {done.stdout!r}")
+    data = np.genfromtxt(out_csv, delimiter=",", names=True)
+    return wall, float(m.group(1)), {n: data[n] for n in data.dtype.names}
 
 
 def bench_fmu(fmu_path, t_end, repeat, out_dt=1e-3):
@@ -133,20 +173,32 @@ def main(argv=None):
           f"fmpy.simulate_fmu, 1 ms communication/output interval")
 
     ex_solve_a, ex_total_a, ex_res = bench_exudyn(args.t_end, args.h, args.repeat)
-    ex_solve, ex_total, _ = bench_exudyn(args.t_end, args.h, args.repeat, hermite=True)
+    fmu_ok = args.fmu.is_file() and cli_path().is_file()
+    ex_solve, ex_total, host_wall, host_step = [], [], [], []
+    host_res = None
+    with tempfile.TemporaryDirectory(prefix="dw_side_by_side_") as work:
+        for _ in range(args.repeat):
+            solve, total, _ = bench_exudyn(args.t_end, args.h, 1, hermite=True)
+            ex_solve.append(solve)
+            ex_total.append(total)
+            if fmu_ok:
+                wall, step, host_res = bench_fmu_compiled_host(args.fmu, args.t_end, work)
+                host_wall.append(wall)
+                host_step.append(step)
+    ex_solve, ex_total = min(ex_solve), min(ex_total)
     rows = [("Exudyn `mbs.SolveDynamic`, analytic ISO road in the tyre user function", ex_solve_a),
             ("Exudyn `mbs.SolveDynamic`, road = same 1 ms table as the FMU, cubic Hermite", ex_solve),
             ("Exudyn whole run (Hermite road; build + solve + collect)", ex_total)]
-    fmu_ok = args.fmu.is_file()
     if fmu_ok:
+        rows += [("FMU in the compiled host `suspension-fmu run`, whole process", min(host_wall)),
+                 ("FMU in the compiled host, time inside `fmi2DoStep`", min(host_step))]
         try:
             f_sim, f_loop, f_step, f_res = bench_fmu(args.fmu, args.t_end, args.repeat)
             rows += [("FMU via `fmpy.simulate_fmu` (default settings)", f_sim),
                      ("FMU bare FMU2Slave loop (set/doStep/get in Python)", f_loop),
-                     ("FMU time inside `fmi2DoStep` only", f_step)]
+                     ("FMU time inside `fmi2DoStep` timed from Python (adds ctypes + timer)", f_step)]
         except Exception as exc:  # report, don't hide
-            fmu_ok = False
-            print(f"\n**FMU run failed**: {type(exc).__name__}: {exc}")
+            print(f"\n**fmpy run failed**: {type(exc).__name__}: {exc}")
     print()
     print("| run | wall time [s] | real-time factor | Exudyn solve (Hermite) / this |")
     print("|---|---:|---:|---:|")
@@ -154,16 +206,16 @@ def main(argv=None):
         print(f"| {name} | {t:.4f} | {args.t_end / t:.1f}x | {ex_solve / t:.2f} |")
     print()
     if fmu_ok:
-        print(f"- ratio Exudyn/FMU (SolveDynamic with Hermite road vs simulate_fmu): "
-              f"**{ex_solve / f_sim:.2f}** (analytic road: {ex_solve_a / f_sim:.2f}); "
-              f"vs pure doStep time: **{ex_solve / f_step:.1f}**")
-        print(f"- fmpy overhead: simulate_fmu {f_sim:.4f} s - doStep {f_step:.4f} s = "
-              f"{f_sim - f_step:.4f} s ({100 * (f_sim - f_step) / f_sim:.0f} % of the fmpy run)")
-        e = er.relative_rms_error(np.asarray(f_res["a1"]), ex_res["a1"], static=0.0)
-        print(f"- sanity: FMU vs Exudyn a1 RMS error {100 * e:.3f} % of RMS(a1)")
+        print(f"- **ratio Exudyn SolveDynamic / FMU fmi2DoStep (compiled host): "
+              f"{ex_solve / min(host_step):.1f}x**; whole Exudyn run / whole host process: "
+              f"{ex_total / min(host_wall):.1f}x")
+        for name in ("a1", "tyre_force"):
+            e = er.relative_rms_error(np.asarray(host_res[name]), ex_res[name], static=None)
+            print(f"- accuracy of this FMU run against Exudyn: {name} RMS error {100 * e:.3f} % "
+                  f"of the RMS of its dynamic part")
     else:
-        print(f"- FMU missing: `{args.fmu}` not found (build: `cd {ROOT} && cargo run --release -- pack`); "
-              f"only the Exudyn time is reported")
+        print(f"- FMU or CLI missing: `{args.fmu}` / `{cli_path()}` (build: `cd {ROOT} && "
+              f"cargo run --release -- pack`); only the Exudyn times are reported")
     print(f"\nReproduce: `{cmd}`")
     return 0
 

@@ -56,7 +56,7 @@
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="dz_road" valueReference="2" causality="input" variability="continuous"
-        description="Time derivative of z_road; within a communication step the road follows z_road + dz_road (t - t_k)">
+        description="Time derivative of z_road; within a communication step the road follows z_road + dz_road (t - t_k) + c (t - t_k)^2 / 2, with the curvature c estimated from dz_road at this and the two previous communication points">
       <Real unit="m/s" start="0.0" min="-20.0" max="20.0"/>
     </ScalarVariable>
     <!-- index 3 -->

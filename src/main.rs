@@ -43,6 +43,10 @@ enum Command {
         /// Start value of a parameter or input, `name=value` (repeatable).
         #[arg(long = "set", value_parser = parse_start_value)]
         start_values: Vec<(String, f64)>,
+        /// Input CSV: header `time,<input>,...`; each input holds its row's value from that
+        /// time on (zero-order hold at the communication points).
+        #[arg(long)]
+        input: Option<PathBuf>,
         /// CSV file to write.
         #[arg(long, default_value = "out.csv")]
         out: PathBuf,
@@ -68,14 +72,22 @@ fn pack(out: &std::path::Path, library_path: Option<PathBuf>) -> Result<Vec<Path
 
 /// Simulates one FMI 2.0 CS FMU (ours or anyone's) through the Rust host: default experiment
 /// unless overridden, start values `name=value`, no inputs; writes time and every output.
+/// What one `run` did: rows written, wall time in fmi2DoStep and in the whole simulation.
+struct RunReport {
+    rows: usize,
+    in_do_step: std::time::Duration,
+    total: std::time::Duration,
+}
+
 fn run_fmu(
     path: &std::path::Path,
     stop: Option<f64>,
     step: Option<f64>,
     start_values: &[(String, f64)],
+    input: Option<&std::path::Path>,
     csv: &std::path::Path,
-) -> Result<usize, String> {
-    use suspension_fmu::host::{Fmu, Inputs, SimulationSpec, simulate};
+) -> Result<RunReport, String> {
+    use suspension_fmu::host::{Fmu, InputTable, Inputs, SimulationSpec, simulate_timed};
     use suspension_fmu::model_description::Causality;
     let fmu = Fmu::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let md = fmu.description();
@@ -96,14 +108,29 @@ fn run_fmu(
         inputs: Inputs::None,
         outputs: &outputs,
     };
-    let table = simulate(&fmu, &spec).map_err(|e| format!("{}: {e}", path.display()))?;
+    let table_input = input
+        .map(InputTable::read_csv)
+        .transpose()
+        .map_err(|e| e.to_string())?;
+    let spec = SimulationSpec {
+        inputs: table_input.as_ref().map_or(Inputs::None, Inputs::Table),
+        ..spec
+    };
+    let started = std::time::Instant::now();
+    let (table, in_do_step) =
+        simulate_timed(&fmu, &spec).map_err(|e| format!("{}: {e}", path.display()))?;
+    let total = started.elapsed();
     if let Some(dir) = csv.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
     table
         .write_csv(csv)
         .map_err(|e| format!("{}: {e}", csv.display()))?;
-    Ok(table.rows.len())
+    Ok(RunReport {
+        rows: table.rows.len(),
+        in_do_step,
+        total,
+    })
 }
 
 /// The main job's second half: every packed FMU with its default experiment, into
@@ -113,8 +140,8 @@ fn run_defaults(fmus: &[PathBuf], out_dir: &std::path::Path) -> Result<(), Strin
     for path in fmus {
         let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("model");
         let csv = out_dir.join(format!("{name}.csv"));
-        let rows = run_fmu(path, None, None, &[], &csv)?;
-        progress.suspend(|| println!("ran {name}: {rows} rows -> {}", csv.display()));
+        let report = run_fmu(path, None, None, &[], None, &csv)?;
+        progress.suspend(|| println!("ran {name}: {} rows -> {}", report.rows, csv.display()));
         progress.inc(1);
     }
     progress.finish_and_clear();
@@ -144,9 +171,18 @@ fn main() {
             stop_time,
             step,
             start_values,
+            input,
             out,
-        }) => run_fmu(&fmu, stop_time, step, &start_values, &out)
-            .map(|rows| println!("{rows} rows -> {}", out.display())),
+        }) => run_fmu(&fmu, stop_time, step, &start_values, input.as_deref(), &out).map(|r| {
+            println!(
+                "{} rows -> {}; wall time {:.6} s, of which {:.6} s inside fmi2DoStep ({:.3} us per step)",
+                r.rows,
+                out.display(),
+                r.total.as_secs_f64(),
+                r.in_do_step.as_secs_f64(),
+                1e6 * r.in_do_step.as_secs_f64() / r.rows.saturating_sub(1).max(1) as f64
+            )
+        }),
         Some(Command::Mbs { command }) => suspension_fmu::mbs::cli::execute(command),
         None => pack(std::path::Path::new("fmu"), None)
             .and_then(|fmus| run_defaults(&fmus, std::path::Path::new("results"))),

@@ -328,7 +328,7 @@ fn one_factorisation_per_step_with_refinement() {
         let mut a1 = Vec::new();
         for k in 0..2000 {
             let [z, dz, _] = f.eval(k as f64 * 1e-3);
-            car.set_road_linear(z, dz);
+            car.set_road_hold(z, dz, 0.0);
             car.advance(1e-3, 1e-3).unwrap();
             a1.push(car.outputs().a1);
             let (p, v) = car.system().violation();
@@ -352,6 +352,9 @@ fn one_factorisation_per_step_with_refinement() {
         .sum::<f64>()
         / direct.len() as f64)
         .sqrt();
-    println!("refined vs refactorised: RMS difference of a1 {:.2e} of RMS", diff / rms);
+    println!(
+        "refined vs refactorised: RMS difference of a1 {:.2e} of RMS",
+        diff / rms
+    );
     assert!(diff < 1e-8 * rms, "{diff} vs {rms}");
 }

@@ -25,4 +25,4 @@ pub use callbacks::{CallbackSet, Log, LogRecord};
 pub use error::{HostError, Status};
 pub use fmu::{Fmu, FmuType, InstantiateArgs};
 pub use instance::{FmuState, Instance, StatusKind};
-pub use simulate::{InputTable, Inputs, SimulationSpec, Table, simulate};
+pub use simulate::{InputTable, Inputs, SimulationSpec, Table, simulate, simulate_timed};

@@ -22,8 +22,13 @@ pub struct InputTable {
 }
 
 impl InputTable {
+    /// The last row at or before `t` (binary search; a row within 1e-9 s·max(1, |t|) after `t`
+    /// counts as at `t`, so decimal times in a file match the host's computed communication
+    /// points).
     fn at(&self, t: f64) -> Vec<(&str, f64)> {
-        let Some((_, values)) = self.rows.iter().rev().find(|(time, _)| *time <= t) else {
+        let slack = 1e-9 * t.abs().max(1.0);
+        let after = self.rows.partition_point(|(time, _)| *time <= t + slack);
+        let Some((_, values)) = after.checked_sub(1).map(|k| &self.rows[k]) else {
             return Vec::new();
         };
         self.names
@@ -31,6 +36,66 @@ impl InputTable {
             .map(String::as_str)
             .zip(values.iter().copied())
             .collect()
+    }
+}
+
+impl InputTable {
+    /// Reads a CSV file: a header `time,<input>,...`, then one row of numbers per time point,
+    /// times increasing (the format `Table::write_csv` writes and pandas or fmpy read).
+    pub fn read_csv(path: impl AsRef<Path>) -> Result<Self, HostError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(HostError::io(format!("read {}", path.display())))?;
+        Self::parse_csv(&text).map_err(|e| HostError::Invalid(format!("{}: {e}", path.display())))
+    }
+
+    fn parse_csv(text: &str) -> Result<Self, String> {
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty());
+        let (_, header) = lines.next().ok_or("the file is empty")?;
+        let columns: Vec<String> = header
+            .split(',')
+            .map(|c| c.trim().trim_matches('"').to_string())
+            .collect();
+        if columns.first().map(String::as_str) != Some("time") || columns.len() < 2 {
+            return Err(format!(
+                "line 1: the header must be `time,<input>,...`, found `{header}`"
+            ));
+        }
+        let mut rows: Vec<(f64, Vec<f64>)> = Vec::new();
+        for (index, line) in lines {
+            let number = index + 1;
+            let values = line
+                .split(',')
+                .map(|v| {
+                    let v = v.trim();
+                    v.parse::<f64>()
+                        .ok()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| format!("line {number}: `{v}` is not a finite number"))
+                })
+                .collect::<Result<Vec<f64>, String>>()?;
+            if values.len() != columns.len() {
+                return Err(format!(
+                    "line {number}: {} values for {} columns",
+                    values.len(),
+                    columns.len()
+                ));
+            }
+            if rows.last().is_some_and(|(t, _)| values[0] <= *t) {
+                return Err(format!(
+                    "line {number}: time {} does not increase",
+                    values[0]
+                ));
+            }
+            rows.push((values[0], values[1..].to_vec()));
+        }
+        Ok(Self {
+            names: columns[1..].to_vec(),
+            rows,
+        })
     }
 }
 
@@ -156,6 +221,14 @@ fn apply_inputs(fmu: &Fmu, instance: &Instance, inputs: &Inputs, t: f64) -> Resu
 /// `start` to `stop` (communication points `start + k * step`, the last one exactly `stop`),
 /// terminates and frees. Any status other than fmi2OK/fmi2Warning is an error.
 pub fn simulate(fmu: &Fmu, spec: &SimulationSpec) -> Result<Table, HostError> {
+    simulate_timed(fmu, spec).map(|(table, _)| table)
+}
+
+/// [`simulate`], also returning the wall time spent inside fmi2DoStep.
+pub fn simulate_timed(
+    fmu: &Fmu,
+    spec: &SimulationSpec,
+) -> Result<(Table, std::time::Duration), HostError> {
     if !(spec.step.is_finite() && spec.step > 0.0) {
         return Err(HostError::Invalid(format!(
             "step size {} must be positive",
@@ -216,6 +289,7 @@ pub fn simulate(fmu: &Fmu, spec: &SimulationSpec) -> Result<Table, HostError> {
     record(spec.start, &mut rows)?;
     let mut t = spec.start;
     let mut k: u64 = 0;
+    let mut in_do_step = std::time::Duration::ZERO;
     while t < spec.stop {
         k += 1;
         let mut next = spec.start + k as f64 * spec.step;
@@ -224,10 +298,46 @@ pub fn simulate(fmu: &Fmu, spec: &SimulationSpec) -> Result<Table, HostError> {
             next = spec.stop;
         }
         apply_inputs(fmu, &instance, &spec.inputs, t)?;
-        at("fmi2DoStep", instance.do_step(t, next - t, true), t)?;
+        let started = std::time::Instant::now();
+        let status = instance.do_step(t, next - t, true);
+        in_do_step += started.elapsed();
+        at("fmi2DoStep", status, t)?;
         t = next;
         record(t, &mut rows)?;
     }
     at("fmi2Terminate", instance.terminate(), t)?;
-    Ok(Table { columns, rows })
+    Ok((Table { columns, rows }, in_do_step))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::InputTable;
+
+    #[test]
+    fn input_csv_rows_hold_until_the_next_time() {
+        let table = InputTable::parse_csv("time,z_road,dz_road\n0,0,1\n0.001,0.001,1\n0.003,2,3\n")
+            .unwrap();
+        assert_eq!(table.names, ["z_road", "dz_road"]);
+        let at = |t: f64| table.at(t).iter().map(|(_, v)| *v).collect::<Vec<_>>();
+        assert_eq!(at(0.0), [0.0, 1.0]);
+        // 3 * 0.001 is 0.0030000000000000001 > 0.003: still the row of 0.003.
+        assert_eq!(at(3.0 * 0.001), [2.0, 3.0]);
+        assert_eq!(at(0.002), [0.001, 1.0]);
+        assert!(table.at(-1.0).is_empty());
+    }
+
+    #[test]
+    fn bad_input_csv_names_the_line() {
+        for (text, expected) in [
+            ("", "empty"),
+            ("t,z\n0,1\n", "line 1"),
+            ("time,z\n0,1\n0.1,x\n", "line 3: `x`"),
+            ("time,z\n0,1\n0.1\n", "line 3: 1 values for 2 columns"),
+            ("time,z\n0,1\n0,2\n", "line 3: time 0 does not increase"),
+            ("time,z\n0,NaN\n", "line 2"),
+        ] {
+            let error = InputTable::parse_csv(text).unwrap_err();
+            assert!(error.contains(expected), "{text:?}: {error}");
+        }
+    }
 }

@@ -277,13 +277,13 @@ impl QuarterCar {
         self.system.inputs_mut().set(self.road, t, z, dz);
     }
 
-    /// Road height z_A and rate at the current time, held as z + dz (t − t_set) with no curvature
-    /// estimate: the motion then depends on (state, z, dz) alone, as an FMU's must.
-    pub fn set_road_linear(&mut self, z: f64, dz: f64) {
+    /// Road height z_A, rate and curvature at the current time, held as
+    /// z + dz τ + ½ ddz τ² (τ = t − t_set); the motion then depends on the state and these alone.
+    pub fn set_road_hold(&mut self, z: f64, dz: f64, ddz: f64) {
         let t = self.system.time();
         self.system
             .inputs_mut()
-            .set_with_acceleration(self.road, t, z, dz, 0.0);
+            .set_with_acceleration(self.road, t, z, dz, ddz);
     }
 
     /// Advances one communication interval `dt` with internal steps of at most `max_step`.

@@ -174,9 +174,9 @@ struct Workspace {
     w1: Vec<[Vector3<f64>; 2]>,
     w2: Vec<[Vector3<f64>; 2]>,
     schur: PivotedCholesky,
-    /// Time and body poses the factorisation was built at: S depends on the poses only, so a
-    /// factorisation for the outputs at the end of a step serves the next step's first stage.
-    factorized_time: f64,
+    /// Body poses the factorisation was built at: Φ_q, hence S, depends on the poses only (time
+    /// and inputs enter Φ, ν and γ), so the factorisation for the outputs at the end of a step
+    /// serves the next step's first stage.
     factorized_poses: Vec<(Vector3<f64>, UnitQuaternion<f64>)>,
     rhs: Vec<f64>,
     lambda: Vec<f64>,
@@ -251,7 +251,6 @@ impl System {
             w1: vec![[Vector3::zeros(); 2]; nc],
             w2: vec![[Vector3::zeros(); 2]; nc],
             schur: PivotedCholesky::new(nc, Settings::default().rank_tolerance),
-            factorized_time: f64::NAN,
             factorized_poses: vec![(Vector3::zeros(), UnitQuaternion::identity()); n],
             rhs: vec![0.0; nc],
             lambda: vec![0.0; nc],
@@ -419,7 +418,6 @@ impl System {
             joint_rows,
             joints,
             ws,
-            time,
             states,
             ..
         } = self;
@@ -465,31 +463,25 @@ impl System {
         }
         ws.schur.factorize();
         ws.stats.factorizations += 1;
-        ws.factorized_time = *time;
         for (pose, s) in ws.factorized_poses.iter_mut().zip(states.as_slice()) {
             *pose = (s.position(), s.orientation());
         }
     }
 
-    /// Factorises S unless the stored factorisation belongs to exactly the current time and poses
-    /// (bitwise, so the result is the same as refactorising).
+    /// Factorises S unless the stored factorisation belongs to exactly the current poses (bitwise,
+    /// so the result is the same as refactorising).
     fn ensure_factorization(&mut self) {
-        let current = self.ws.factorized_time.to_bits() == self.time.to_bits()
-            && self
-                .ws
-                .factorized_poses
-                .iter()
-                .zip(self.states.as_slice())
-                .all(|(&(r, q), s)| {
-                    let (r2, q2) = (s.position(), s.orientation());
-                    r.iter()
-                        .zip(r2.iter())
-                        .all(|(a, b)| a.to_bits() == b.to_bits())
-                        && q.coords
-                            .iter()
-                            .zip(q2.coords.iter())
-                            .all(|(a, b)| a.to_bits() == b.to_bits())
-                });
+        let same_bits =
+            |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+        let current = self
+            .ws
+            .factorized_poses
+            .iter()
+            .zip(self.states.as_slice())
+            .all(|(&(r, q), s)| {
+                same_bits(r.as_slice(), s.position().as_slice())
+                    && same_bits(q.coords.as_slice(), s.orientation().coords.as_slice())
+            });
         if !current {
             self.factorize_schur();
         }

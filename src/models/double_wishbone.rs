@@ -6,6 +6,7 @@ use crate::fmi::model::{InstantiationContext, StateError, StateReader, StateWrit
 use crate::fmi::{Model, ModelError, ModelInfo, Status, StepFailure};
 use crate::mbs::body::BodyState;
 use crate::mbs::double_a_arm::{JointA, QuarterCar, QuarterCarOutputs, QuarterCarParams, Road};
+use crate::mbs::signal::RateHistory;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 /// The value-reference enums and variable table generated from the model description.
@@ -23,6 +24,8 @@ pub struct DoubleWishbone {
     max_step: f64,
     z_road: f64,
     dz_road: f64,
+    /// dz_road at the last two communication points, for the road's curvature inside a step.
+    road_history: RateHistory,
     /// Built (in static equilibrium) when the outputs are first needed after the parameters are final.
     car: Option<QuarterCar>,
     /// The parameters `car` was built with.
@@ -72,6 +75,7 @@ impl DoubleWishbone {
         }
         self.z_road = source.z_road;
         self.dz_road = source.dz_road;
+        self.road_history = source.road_history;
         self.outputs = source.outputs;
         self.build_error.clone_from(&source.build_error);
     }
@@ -84,6 +88,7 @@ impl Clone for DoubleWishbone {
             max_step: self.max_step,
             z_road: self.z_road,
             dz_road: self.dz_road,
+            road_history: self.road_history,
             car: None,
             built_with: None,
             build_error: None,
@@ -136,6 +141,7 @@ impl Model for DoubleWishbone {
             max_step: 1e-3,
             z_road: 0.0,
             dz_road: 0.0,
+            road_history: RateHistory::default(),
             car: None,
             built_with: None,
             build_error: None,
@@ -269,7 +275,7 @@ impl Model for DoubleWishbone {
         self.ensure_built();
         let (z, dz) = (self.z_road, self.dz_road);
         self.outputs = self.car.as_mut().map(|car| {
-            car.set_road_linear(z, dz);
+            car.set_road_hold(z, dz, 0.0);
             car.outputs()
         });
     }
@@ -296,9 +302,12 @@ impl Model for DoubleWishbone {
         Ok(())
     }
 
-    /// The road follows z_road + dz_road (t - t_k) inside the step (first-order hold).
+    /// Inside the step the road follows z_road + dz_road τ + ½ c τ² (τ = t − t_k), with the
+    /// curvature c estimated from dz_road at this and the last two communication points
+    /// ([`RateHistory`]).
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepFailure> {
         let (z, dz, max_step) = (self.z_road, self.dz_road, self.max_step);
+        let curvature = self.road_history.curvature(time, dz);
         let Some(car) = self.car.as_mut() else {
             return Err(StepFailure::Error {
                 reason: "the quarter car was never built".to_string(),
@@ -308,9 +317,10 @@ impl Model for DoubleWishbone {
             *slot = *state;
         }
         car.system_mut().set_time(time);
-        car.set_road_linear(z, dz);
+        car.set_road_hold(z, dz, curvature);
         match car.advance(step, max_step) {
             Ok(()) => {
+                self.road_history.push(time, dz);
                 self.outputs = Some(car.outputs());
                 Ok(())
             }
@@ -348,6 +358,11 @@ impl Model for DoubleWishbone {
             self.z_road,
             self.dz_road,
         ]);
+        for sample in self.road_history.samples() {
+            out.bool(sample.is_some());
+            let (t, rate) = sample.unwrap_or_default();
+            out.f64s(&[t, rate]);
+        }
         out.i32(i32::from(p.joint_a == JointA::Cylindrical));
         out.bool(p.tyre_liftoff);
         match &self.car {
@@ -394,6 +409,16 @@ impl Model for DoubleWishbone {
             z_road,
             dz_road,
         ] = f;
+        let mut samples = [None; 2];
+        for sample in &mut samples {
+            let present = input.bool()?;
+            let mut pair = [0.0; 2];
+            input.f64s_into(&mut pair)?;
+            if pair.iter().any(|x| !x.is_finite()) {
+                return Err(StateError("non-finite road history".to_string()));
+            }
+            *sample = present.then_some((pair[0], pair[1]));
+        }
         let joint_a = match input.i32()? {
             0 => JointA::Revolute,
             1 => JointA::Cylindrical,
@@ -443,6 +468,7 @@ impl Model for DoubleWishbone {
         self.params = params;
         self.max_step = max_step;
         (self.z_road, self.dz_road) = (z_road, dz_road);
+        self.road_history = RateHistory::from_samples(samples);
         match motion {
             None => {
                 self.car = None;
@@ -466,7 +492,7 @@ impl Model for DoubleWishbone {
                 }
                 car.system_mut().set_time(time);
                 let (z, dz) = (self.z_road, self.dz_road);
-                car.set_road_linear(z, dz);
+                car.set_road_hold(z, dz, 0.0);
                 self.outputs = Some(car.outputs());
             }
         }

@@ -54,11 +54,11 @@ CASES = {
     "iso_C": ("iso_C", 8.0, {}),
     "step_m1_500_Ks_60000": ("step", 3.0, {"m1": 500.0, "Ks": 60000.0}),
 }
-# Communication step per case. The ISO class C road at 20 m/s has content up to 56 Hz; a host
-# that feeds it every 1 ms loses ~2 % of the tyre force to the input hold alone (any FMU
-# does: inside a step only z_road + dz_road (t - t_k) is known), so that case is fed and
-# stepped every 0.25 ms and compared on the 1 ms grid.
-COMMUNICATION_STEP = {"iso_C": 2.5e-4}
+# Communication step per case (1 ms unless listed). The ISO class C road at 20 m/s has
+# content up to 56 Hz: an FMU that followed z_road + dz_road (t - t_k) inside a 1 ms step
+# would lose ~2 % of the tyre force to the input hold alone; DoubleWishbone adds the road's
+# curvature estimated from the last three dz_road samples and stays within 0.3 % at 1 ms.
+COMMUNICATION_STEP: dict[str, float] = {}
 TOL_MAIN = 5e-3      # a1, tyre_force
 TOL_OTHER = 1e-2     # z1, z_wheel, spring_force
 TOL_CONSTRAINT = 1e-8
@@ -336,7 +336,7 @@ def _print_table(case, rows):
 
 HOLD_HINT = ("(hint: an FMU that holds z_road/dz_road constant over the 1 ms communication step "
              "misses by 2-3 %; one that uses z_road + dz_road*(t - t_k) inside the step is "
-             "within 0.35 %, see python/exudyn_reference/README.md)")
+             "within 0.35 % except on iso_C (2 % on tyre_force), see python/exudyn_reference/README.md)")
 
 
 @pytest.mark.parametrize("case", list(CASES))
