@@ -70,6 +70,10 @@ def bench_exudyn(t_end, h, repeat, hermite=False):
     return min(solve), min(total), res
 
 
+#: Exudyn also runs at the FMU's step, to show the ratio at a like-for-like step size.
+COARSE_STEP = 1e-3
+
+
 def cli_path() -> Path:
     """The release build of this project's CLI (built by `cargo run --release -- pack`)."""
     return ROOT / "target" / "release" / "suspension-fmu"
@@ -174,13 +178,15 @@ def main(argv=None):
 
     ex_solve_a, ex_total_a, ex_res = bench_exudyn(args.t_end, args.h, args.repeat)
     fmu_ok = args.fmu.is_file() and cli_path().is_file()
-    ex_solve, ex_total, host_wall, host_step = [], [], [], []
-    host_res = None
+    ex_solve, ex_total, ex_coarse, host_wall, host_step = [], [], [], [], []
+    host_res = coarse_res = None
     with tempfile.TemporaryDirectory(prefix="dw_side_by_side_") as work:
         for _ in range(args.repeat):
             solve, total, _ = bench_exudyn(args.t_end, args.h, 1, hermite=True)
             ex_solve.append(solve)
             ex_total.append(total)
+            solve, _, coarse_res = bench_exudyn(args.t_end, COARSE_STEP, 1, hermite=True)
+            ex_coarse.append(solve)
             if fmu_ok:
                 wall, step, host_res = bench_fmu_compiled_host(args.fmu, args.t_end, work)
                 host_wall.append(wall)
@@ -188,7 +194,9 @@ def main(argv=None):
     ex_solve, ex_total = min(ex_solve), min(ex_total)
     rows = [("Exudyn `mbs.SolveDynamic`, analytic ISO road in the tyre user function", ex_solve_a),
             ("Exudyn `mbs.SolveDynamic`, road = same 1 ms table as the FMU, cubic Hermite", ex_solve),
-            ("Exudyn whole run (Hermite road; build + solve + collect)", ex_total)]
+            ("Exudyn whole run (Hermite road; build + solve + collect)", ex_total),
+            (f"Exudyn `mbs.SolveDynamic` at h = {COARSE_STEP * 1e3:g} ms (the FMU's step; Hermite road)",
+             min(ex_coarse))]
     if fmu_ok:
         rows += [("FMU in the compiled host `suspension-fmu run`, whole process", min(host_wall)),
                  ("FMU in the compiled host, time inside `fmi2DoStep`", min(host_step))]
@@ -209,10 +217,14 @@ def main(argv=None):
         print(f"- **ratio Exudyn SolveDynamic / FMU fmi2DoStep (compiled host): "
               f"{ex_solve / min(host_step):.1f}x**; whole Exudyn run / whole host process: "
               f"{ex_total / min(host_wall):.1f}x")
+        print(f"- ratio Exudyn SolveDynamic at h = {COARSE_STEP * 1e3:g} ms / FMU fmi2DoStep: "
+              f"{min(ex_coarse) / min(host_step):.1f}x")
         for name in ("a1", "tyre_force"):
             e = er.relative_rms_error(np.asarray(host_res[name]), ex_res[name], static=None)
-            print(f"- accuracy of this FMU run against Exudyn: {name} RMS error {100 * e:.3f} % "
-                  f"of the RMS of its dynamic part")
+            c = er.relative_rms_error(np.asarray(coarse_res[name]), ex_res[name], static=None)
+            print(f"- accuracy against Exudyn at h = {args.h * 1e3:g} ms (analytic road), RMS error "
+                  f"of the dynamic part: {name}: FMU {100 * e:.3f} %, Exudyn at "
+                  f"h = {COARSE_STEP * 1e3:g} ms {100 * c:.3f} %")
     else:
         print(f"- FMU or CLI missing: `{args.fmu}` / `{cli_path()}` (build: `cd {ROOT} && "
               f"cargo run --release -- pack`); only the Exudyn times are reported")

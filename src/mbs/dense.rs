@@ -129,18 +129,24 @@ impl PivotedCholesky {
             }
             li[i * n + i] = d;
         }
+        // Lower triangle (X_pq, q ≤ p) as Σ_k row_k[p] row_k[..=p], then mirrored.
         let inv = &mut self.inverse;
         for p in 0..r {
-            inv[p * n..p * n + r].fill(0.0);
+            inv[p * n..=p * n + p].fill(0.0);
         }
         for k in 0..r {
             let row_k = &li[k * n..=k * n + k];
             for (p, &c) in row_k.iter().enumerate() {
                 if c != 0.0 {
-                    for (x, &y) in inv[p * n..=p * n + k].iter_mut().zip(row_k) {
+                    for (x, &y) in inv[p * n..=p * n + p].iter_mut().zip(row_k) {
                         *x += c * y;
                     }
                 }
+            }
+        }
+        for p in 0..r {
+            for q in 0..p {
+                inv[q * n + p] = inv[p * n + q];
             }
         }
     }

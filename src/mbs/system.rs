@@ -132,6 +132,17 @@ impl Default for Settings {
     }
 }
 
+/// How a Schur solve starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SchurStart {
+    /// The factorisation belongs to the current poses: the direct solve is exact.
+    Factorized,
+    /// Direct solve with a factorisation from a nearby state, then refinement.
+    Cold,
+    /// `x` holds an initial guess (λ of an earlier RK stage), then refinement.
+    Guess,
+}
+
 /// Work counters of the Schur solves since the system was built.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SolverStats {
@@ -180,6 +191,8 @@ struct Workspace {
     factorized_poses: Vec<(Vector3<f64>, UnitQuaternion<f64>)>,
     rhs: Vec<f64>,
     lambda: Vec<f64>,
+    /// λ of the first stage of the current step.
+    lambda_start: Vec<f64>,
     /// Multipliers of a projection correction, and the residual of a refined solve.
     correction: Vec<f64>,
     residual: Vec<f64>,
@@ -254,6 +267,7 @@ impl System {
             factorized_poses: vec![(Vector3::zeros(), UnitQuaternion::identity()); n],
             rhs: vec![0.0; nc],
             lambda: vec![0.0; nc],
+            lambda_start: vec![0.0; nc],
             correction: vec![0.0; nc],
             residual: vec![0.0; nc],
             acc: vec![[Vector3::zeros(); 2]; n],
@@ -511,12 +525,19 @@ impl System {
     /// nearby state (the start of the step): iterative refinement with exact, matrix-free products
     /// S x = Φ_q M⁻¹ Φ_qᵀ x then converges by about three digits per sweep, so one factorisation
     /// serves a whole RK4 step and its projection. If refinement stalls (a fast-moving mechanism)
-    /// S is refactorised here. Stops at |b − S x| ≤ `target`; with `warm_start`, `x` holds the
-    /// initial guess (e.g. λ of the previous RK stage).
-    fn solve_schur(&mut self, b: &[f64], x: &mut [f64], warm_start: bool, target: f64) {
-        if !warm_start {
-            x.copy_from_slice(b);
-            self.ws.schur.solve(x);
+    /// S is refactorised here. Stops at |b − S x| ≤ `target`.
+    fn solve_schur(&mut self, b: &[f64], x: &mut [f64], start: SchurStart, target: f64) {
+        match start {
+            SchurStart::Factorized => {
+                x.copy_from_slice(b);
+                self.ws.schur.solve(x);
+                return;
+            }
+            SchurStart::Cold => {
+                x.copy_from_slice(b);
+                self.ws.schur.solve(x);
+            }
+            SchurStart::Guess => {}
         }
         let mut residual = std::mem::take(&mut self.ws.residual);
         let mut per_body = std::mem::take(&mut self.ws.delta);
@@ -631,7 +652,12 @@ impl System {
         let mut lambda = std::mem::take(&mut self.ws.lambda);
         let target =
             self.settings.refinement_tolerance * rhs.iter().map(|v| v * v).sum::<f64>().sqrt();
-        self.solve_schur(&rhs, &mut lambda, !refactorize, target);
+        let start = if refactorize {
+            SchurStart::Factorized
+        } else {
+            SchurStart::Guess
+        };
+        self.solve_schur(&rhs, &mut lambda, start, target);
         let mut reaction = std::mem::take(&mut self.ws.delta);
         self.inverse_mass_jacobian_transpose(&lambda, &mut reaction);
         for (a, d) in self.ws.acc.iter_mut().zip(&reaction) {
@@ -700,7 +726,7 @@ impl System {
         let mut multiplier = std::mem::take(&mut self.ws.correction);
         // The correction only has to bring the residual well below the projection tolerance.
         let target = 1e-2 * self.settings.projection_tolerance;
-        self.solve_schur(&rhs, &mut multiplier, false, target);
+        self.solve_schur(&rhs, &mut multiplier, SchurStart::Cold, target);
         let mut delta = std::mem::take(&mut self.ws.delta);
         self.inverse_mass_jacobian_transpose(&multiplier, &mut delta);
         for (i, d) in delta.iter().enumerate() {
@@ -720,8 +746,18 @@ impl System {
     // ----- integration -----
 
     /// RK stage `k`; only the first stage of a step factorises S (see [`Self::solve_schur`]).
+    /// The refinement of stage k starts from λ of stage k − 1, the last stage's (at t + h) from
+    /// the linear extrapolation 2 λ(t + h/2) − λ(t).
     fn stage_rates(&mut self, k: usize) {
+        if k == 3 {
+            for (l, l0) in self.ws.lambda.iter_mut().zip(&self.ws.lambda_start) {
+                *l = 2.0 * *l - l0;
+            }
+        }
         self.dynamics(k == 0);
+        if k == 0 {
+            self.ws.lambda_start.copy_from_slice(&self.ws.lambda);
+        }
         for i in 0..self.bodies.len() {
             let s = self.states.body(i);
             let w = s.angular_velocity();
