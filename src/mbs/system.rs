@@ -523,21 +523,16 @@ impl System {
 
     /// Solves S x = b for the S of the current rows. The stored factorisation may belong to a
     /// nearby state (the start of the step): iterative refinement with exact, matrix-free products
-    /// S x = Φ_q M⁻¹ Φ_qᵀ x then converges by about three digits per sweep, so one factorisation
+    /// S x = Φ_q M⁻¹ Φ_qᵀ x then gains two to three digits per sweep, so one factorisation
     /// serves a whole RK4 step and its projection. If refinement stalls (a fast-moving mechanism)
     /// S is refactorised here. Stops at |b − S x| ≤ `target`.
     fn solve_schur(&mut self, b: &[f64], x: &mut [f64], start: SchurStart, target: f64) {
-        match start {
-            SchurStart::Factorized => {
-                x.copy_from_slice(b);
-                self.ws.schur.solve(x);
-                return;
-            }
-            SchurStart::Cold => {
-                x.copy_from_slice(b);
-                self.ws.schur.solve(x);
-            }
-            SchurStart::Guess => {}
+        if start != SchurStart::Guess {
+            x.copy_from_slice(b);
+            self.ws.schur.solve(x);
+        }
+        if start == SchurStart::Factorized {
+            return;
         }
         let mut residual = std::mem::take(&mut self.ws.residual);
         let mut per_body = std::mem::take(&mut self.ws.delta);
