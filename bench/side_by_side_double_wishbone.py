@@ -191,6 +191,8 @@ def main(argv=None):
                 wall, step, host_res = bench_fmu_compiled_host(args.fmu, args.t_end, work)
                 host_wall.append(wall)
                 host_step.append(step)
+    paired = [e / f for e, f in zip(ex_solve, host_step)]
+    paired_coarse = [e / f for e, f in zip(ex_coarse, host_step)]
     ex_solve, ex_total = min(ex_solve), min(ex_total)
     rows = [("Exudyn `mbs.SolveDynamic`, analytic ISO road in the tyre user function", ex_solve_a),
             ("Exudyn `mbs.SolveDynamic`, road = same 1 ms table as the FMU, cubic Hermite", ex_solve),
@@ -219,6 +221,11 @@ def main(argv=None):
               f"{ex_total / min(host_wall):.1f}x")
         print(f"- ratio Exudyn SolveDynamic at h = {COARSE_STEP * 1e3:g} ms / FMU fmi2DoStep: "
               f"{min(ex_coarse) / min(host_step):.1f}x")
+        print(f"- the same ratios paired within each repetition (robust to the machine's speed "
+              f"drifting): h = {args.h * 1e3:g} ms "
+              f"{', '.join(f'{r:.1f}' for r in paired)} (median {np.median(paired):.1f}x); "
+              f"h = {COARSE_STEP * 1e3:g} ms {', '.join(f'{r:.1f}' for r in paired_coarse)} "
+              f"(median {np.median(paired_coarse):.1f}x)")
         for name in ("a1", "tyre_force"):
             e = er.relative_rms_error(np.asarray(host_res[name]), ex_res[name], static=None)
             c = er.relative_rms_error(np.asarray(coarse_res[name]), ex_res[name], static=None)
