@@ -525,7 +525,7 @@ impl Component {
             }
         }
         // No refresh of the outputs first: a model's step depends on its state and inputs only,
-        // and the outputs are recalculated lazily after it.
+        // and it leaves its outputs consistent with the state it reaches.
         match self.model.do_step(now, end - now, &self.logger) {
             Ok(()) => {
                 self.clock.time = end;
