@@ -100,21 +100,17 @@ fn run_fmu(
         .collect();
     let start_values: Vec<(&str, f64)> =
         start_values.iter().map(|(n, v)| (n.as_str(), *v)).collect();
-    let spec = SimulationSpec {
-        start: experiment.start_time.unwrap_or(0.0),
-        stop: stop.or(experiment.stop_time).unwrap_or(1.0),
-        step: step.or(experiment.step_size).unwrap_or(1e-3),
-        start_values: &start_values,
-        inputs: Inputs::None,
-        outputs: &outputs,
-    };
     let table_input = input
         .map(InputTable::read_csv)
         .transpose()
         .map_err(|e| e.to_string())?;
     let spec = SimulationSpec {
+        start: experiment.start_time.unwrap_or(0.0),
+        stop: stop.or(experiment.stop_time).unwrap_or(1.0),
+        step: step.or(experiment.step_size).unwrap_or(1e-3),
+        start_values: &start_values,
         inputs: table_input.as_ref().map_or(Inputs::None, Inputs::Table),
-        ..spec
+        outputs: &outputs,
     };
     let started = std::time::Instant::now();
     let (table, in_do_step) =
