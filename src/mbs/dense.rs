@@ -21,6 +21,10 @@ pub struct PivotedCholesky {
     /// 1 / L_kk: the substitutions multiply, a division on their critical path costs 4x more.
     inv_diag: Vec<f64>,
     work: Vec<f64>,
+    /// Row stride of `inverse` and length of `padded`: n rounded up to a multiple of 8, so every
+    /// row of the solve's matrix-vector product is whole chunks of 8 (zero-padded).
+    stride: usize,
+    padded: Vec<f64>,
     rank: usize,
     rel_tol: f64,
 }
@@ -31,10 +35,12 @@ impl PivotedCholesky {
             n,
             a: vec![0.0; n * n],
             l_inverse: vec![0.0; n * n],
-            inverse: vec![0.0; n * n],
+            inverse: vec![0.0; n * n.div_ceil(8) * 8],
             perm: (0..n).collect(),
             inv_diag: vec![0.0; n],
             work: vec![0.0; n],
+            stride: n.div_ceil(8) * 8,
+            padded: vec![0.0; n.div_ceil(8) * 8],
             rank: 0,
             rel_tol,
         }
@@ -129,16 +135,17 @@ impl PivotedCholesky {
             }
             li[i * n + i] = d;
         }
-        // Lower triangle (X_pq, q ≤ p) as Σ_k row_k[p] row_k[..=p], then mirrored.
-        let inv = &mut self.inverse;
+        // Lower triangle (X_pq, q ≤ p) as Σ_k row_k[p] row_k[..=p], then mirrored; the columns
+        // from the rank up to the stride stay zero.
+        let (inv, st) = (&mut self.inverse, self.stride);
         for p in 0..r {
-            inv[p * n..=p * n + p].fill(0.0);
+            inv[p * st..(p + 1) * st].fill(0.0);
         }
         for k in 0..r {
             let row_k = &li[k * n..=k * n + k];
             for (p, &c) in row_k.iter().enumerate() {
                 if c != 0.0 {
-                    for (x, &y) in inv[p * n..=p * n + p].iter_mut().zip(row_k) {
+                    for (x, &y) in inv[p * st..=p * st + p].iter_mut().zip(row_k) {
                         *x += c * y;
                     }
                 }
@@ -146,20 +153,20 @@ impl PivotedCholesky {
         }
         for p in 0..r {
             for q in 0..p {
-                inv[q * n + p] = inv[p * n + q];
+                inv[q * st + p] = inv[p * st + q];
             }
         }
     }
 
     /// Solves A x = b in place (`x` holds b on entry); redundant unknowns are zero.
     pub fn solve(&mut self, x: &mut [f64]) {
-        let (n, r, y) = (self.n, self.rank, &mut self.work);
-        for i in 0..n {
-            y[i] = x[self.perm[i]];
+        let (r, st, y) = (self.rank, self.stride, &mut self.padded);
+        for (yi, &p) in y.iter_mut().zip(&self.perm) {
+            *yi = x[p];
         }
-        for i in 0..n {
-            x[self.perm[i]] = if i < r {
-                dot(&self.inverse[i * n..i * n + r], &y[..r])
+        for (i, &p) in self.perm.iter().enumerate() {
+            x[p] = if i < r {
+                dot8(&self.inverse[i * st..(i + 1) * st], y)
             } else {
                 0.0
             };
@@ -167,23 +174,17 @@ impl PivotedCholesky {
     }
 }
 
-/// Dot product with four independent accumulators: a single running sum is bound by the latency
-/// of the floating-point add, four keep the pipeline busy.
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = a4
-        .remainder()
-        .iter()
-        .zip(b4.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    let mut acc = [0.0; 4];
-    for (x, y) in a4.zip(b4) {
-        for k in 0..4 {
+/// Dot product of two equally long slices made of whole chunks of 8, with eight independent
+/// accumulators: one running sum would be bound by the latency of the floating-point add. The
+/// fixed-size chunks let the compiler keep the accumulators in vector registers without shuffles.
+fn dot8(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 8];
+    for (x, y) in a.as_chunks::<8>().0.iter().zip(b.as_chunks::<8>().0) {
+        for k in 0..8 {
             acc[k] += x[k] * y[k];
         }
     }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    ((acc[0] + acc[4]) + (acc[2] + acc[6])) + ((acc[1] + acc[5]) + (acc[3] + acc[7]))
 }
 
 #[cfg(test)]
