@@ -64,14 +64,16 @@ def bench_exudyn(t_end, h, repeat, hermite=False):
         road = er.make_road("iso_C")
         if hermite:
             road = er.HermiteRoad(road, t_end, 1e-3)
-        res = er.simulate(road, t_end, h)
+        # Output every 1 ms, or every step when the step is longer.
+        res = er.simulate(road, t_end, h, out_dt=max(h, 1e-3))
         total.append(time.perf_counter() - t0)
         solve.append(res["wall_time"])
     return min(solve), min(total), res
 
 
-#: Exudyn also runs at the FMU's step, to show the ratio at a like-for-like step size.
-COARSE_STEP = 1e-3
+#: Exudyn also runs at the FMU's step (like for like) and at twice it (the coarsest step whose
+#: accuracy a user might still accept), each with its accuracy, so every ratio has its error beside it.
+COARSE_STEPS = (1e-3, 2e-3)
 
 
 def cli_path() -> Path:
@@ -155,6 +157,14 @@ def bench_fmu(fmu_path, t_end, repeat, out_dt=1e-3):
         shutil.rmtree(unzip, ignore_errors=True)
 
 
+def coarse_error(coarse, reference, name):
+    """Relative RMS error of a coarser Exudyn run on its own (coarser) output grid."""
+    every = round((coarse["time"][1] - coarse["time"][0]) / (reference["time"][1] - reference["time"][0]))
+    ref = np.asarray(reference[name])[::every]
+    n = min(len(ref), len(coarse[name]))
+    return er.relative_rms_error(np.asarray(coarse[name])[:n], ref[:n], static=None)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=3, help="best of N (default 3)")
@@ -178,27 +188,30 @@ def main(argv=None):
 
     ex_solve_a, ex_total_a, ex_res = bench_exudyn(args.t_end, args.h, args.repeat)
     fmu_ok = args.fmu.is_file() and cli_path().is_file()
-    ex_solve, ex_total, ex_coarse, host_wall, host_step = [], [], [], [], []
-    host_res = coarse_res = None
+    ex_solve, ex_total, host_wall, host_step = [], [], [], []
+    ex_coarse = {h: [] for h in COARSE_STEPS}
+    coarse_res = {}
+    host_res = None
     with tempfile.TemporaryDirectory(prefix="dw_side_by_side_") as work:
         for _ in range(args.repeat):
             solve, total, _ = bench_exudyn(args.t_end, args.h, 1, hermite=True)
             ex_solve.append(solve)
             ex_total.append(total)
-            solve, _, coarse_res = bench_exudyn(args.t_end, COARSE_STEP, 1, hermite=True)
-            ex_coarse.append(solve)
+            for h in COARSE_STEPS:
+                solve, _, coarse_res[h] = bench_exudyn(args.t_end, h, 1, hermite=True)
+                ex_coarse[h].append(solve)
             if fmu_ok:
                 wall, step, host_res = bench_fmu_compiled_host(args.fmu, args.t_end, work)
                 host_wall.append(wall)
                 host_step.append(step)
     paired = [e / f for e, f in zip(ex_solve, host_step)]
-    paired_coarse = [e / f for e, f in zip(ex_coarse, host_step)]
+    paired_coarse = {h: [e / f for e, f in zip(ex_coarse[h], host_step)] for h in COARSE_STEPS}
     ex_solve, ex_total = min(ex_solve), min(ex_total)
     rows = [("Exudyn `mbs.SolveDynamic`, analytic ISO road in the tyre user function", ex_solve_a),
             ("Exudyn `mbs.SolveDynamic`, road = same 1 ms table as the FMU, cubic Hermite", ex_solve),
-            ("Exudyn whole run (Hermite road; build + solve + collect)", ex_total),
-            (f"Exudyn `mbs.SolveDynamic` at h = {COARSE_STEP * 1e3:g} ms (the FMU's step; Hermite road)",
-             min(ex_coarse))]
+            ("Exudyn whole run (Hermite road; build + solve + collect)", ex_total)]
+    rows += [(f"Exudyn `mbs.SolveDynamic` at h = {h * 1e3:g} ms (Hermite road)", min(ex_coarse[h]))
+             for h in COARSE_STEPS]
     if fmu_ok:
         rows += [("FMU in the compiled host `suspension-fmu run`, whole process", min(host_wall)),
                  ("FMU in the compiled host, time inside `fmi2DoStep`", min(host_step))]
@@ -219,19 +232,22 @@ def main(argv=None):
         print(f"- **ratio Exudyn SolveDynamic / FMU fmi2DoStep (compiled host): "
               f"{ex_solve / min(host_step):.1f}x**; whole Exudyn run / whole host process: "
               f"{ex_total / min(host_wall):.1f}x")
-        print(f"- ratio Exudyn SolveDynamic at h = {COARSE_STEP * 1e3:g} ms / FMU fmi2DoStep: "
-              f"{min(ex_coarse) / min(host_step):.1f}x")
+        for h in COARSE_STEPS:
+            print(f"- ratio Exudyn SolveDynamic at h = {h * 1e3:g} ms / FMU fmi2DoStep: "
+                  f"{min(ex_coarse[h]) / min(host_step):.1f}x")
         print(f"- the same ratios paired within each repetition (robust to the machine's speed "
               f"drifting): h = {args.h * 1e3:g} ms "
-              f"{', '.join(f'{r:.1f}' for r in paired)} (median {np.median(paired):.1f}x); "
-              f"h = {COARSE_STEP * 1e3:g} ms {', '.join(f'{r:.1f}' for r in paired_coarse)} "
-              f"(median {np.median(paired_coarse):.1f}x)")
+              f"{', '.join(f'{r:.1f}' for r in paired)} (median {np.median(paired):.1f}x)")
+        for h in COARSE_STEPS:
+            print(f"  - h = {h * 1e3:g} ms {', '.join(f'{r:.1f}' for r in paired_coarse[h])} "
+                  f"(median {np.median(paired_coarse[h]):.1f}x)")
         for name in ("a1", "tyre_force"):
             e = er.relative_rms_error(np.asarray(host_res[name]), ex_res[name], static=None)
-            c = er.relative_rms_error(np.asarray(coarse_res[name]), ex_res[name], static=None)
+            coarse = ", ".join(
+                f"h = {h * 1e3:g} ms {100 * coarse_error(coarse_res[h], ex_res, name):.3f} %"
+                for h in COARSE_STEPS)
             print(f"- accuracy against Exudyn at h = {args.h * 1e3:g} ms (analytic road), RMS error "
-                  f"of the dynamic part: {name}: FMU {100 * e:.3f} %, Exudyn at "
-                  f"h = {COARSE_STEP * 1e3:g} ms {100 * c:.3f} %")
+                  f"of the dynamic part: {name}: FMU {100 * e:.3f} %; Exudyn {coarse}")
     else:
         print(f"- FMU or CLI missing: `{args.fmu}` / `{cli_path()}` (build: `cd {ROOT} && "
               f"cargo run --release -- pack`); only the Exudyn times are reported")
