@@ -5,6 +5,7 @@ use suspension_fmu::mbs::double_a_arm::{JointA, QuarterCar, QuarterCarParams, Ro
 use suspension_fmu::mbs::file::SignalSpec;
 use suspension_fmu::mbs::linear::{Mode, linearize};
 use suspension_fmu::mbs::signal::TimeFunction;
+use suspension_fmu::mbs::system::Settings;
 
 /// Share of a mode shape outside the x = 0 plane (x translation, rotations about y and z).
 fn out_of_plane_share(mode: &Mode) -> f64 {
@@ -304,11 +305,12 @@ fn cylindrical_variant_stays_planar_but_a_tiny_perturbation_grows() {
     );
 }
 
-/// The Schur complement is factorised once per step (shared by the step's four stages, its
-/// projection and the outputs at its end through iterative refinement), never refactorised on a
-/// random road, and refining instead of refactorising changes the response only at round-off level.
+/// The Schur complement is factorised once per `refactorization_interval` steps (shared by the
+/// steps' four stages, their projections and the outputs through iterative refinement), never
+/// refactorised on a random road, and refining instead of refactorising changes the response no
+/// more than the refinement tolerance allows.
 #[test]
-fn one_factorisation_per_step_with_refinement() {
+fn one_factorisation_per_refactorization_interval() {
     let f = SignalSpec::Iso8608 {
         speed: 20.0,
         seed: 7,
@@ -339,7 +341,11 @@ fn one_factorisation_per_step_with_refinement() {
     };
     let (refined, factorizations, stats) = run(true);
     println!("2000 steps with outputs: {stats:?}");
-    assert_eq!(factorizations, 2000, "{stats:?}");
+    let interval = u64::from(Settings::default().refactorization_interval);
+    assert!(
+        factorizations <= 2000 / interval + 1,
+        "{factorizations} factorisations for interval {interval}: {stats:?}"
+    );
     assert_eq!(stats.refactorizations, 0, "{stats:?}");
     let (direct, direct_factorizations, direct_stats) = run(false);
     println!("without refinement: {direct_stats:?}");
@@ -356,5 +362,63 @@ fn one_factorisation_per_step_with_refinement() {
         "refined vs refactorised: RMS difference of a1 {:.2e} of RMS",
         diff / rms
     );
-    assert!(diff < 1e-8 * rms, "{diff} vs {rms}");
+    // λ is refined to a relative residual of 1e-8 (Settings::refinement_tolerance).
+    assert!(diff < 1e-7 * rms, "{diff} vs {rms}");
+}
+
+/// A factorisation serves several steps and the next step's first solve starts from the last λ,
+/// so a copy of a running system continues bit-identically only with the solver memory: the
+/// states alone are not enough.
+#[test]
+fn solver_memory_makes_a_copy_continue_bit_identically() {
+    let f = SignalSpec::Iso8608 {
+        speed: 20.0,
+        seed: 3,
+        gd0: 256e-6,
+        fade_in: 0.1,
+    }
+    .time_function("road")
+    .unwrap();
+    let new_car =
+        || QuarterCar::new(&QuarterCarParams::default(), Road::External { z0: 0.0 }).unwrap();
+    let steps = |car: &mut QuarterCar, from: usize, to: usize| -> Vec<u64> {
+        (from..to)
+            .map(|k| {
+                let [z, dz, _] = f.eval(k as f64 * 1e-3);
+                car.set_road_hold(z, dz, 0.0);
+                car.advance(1e-3, 1e-3).unwrap();
+                car.outputs().a1.to_bits()
+            })
+            .collect()
+    };
+    let mut original = new_car();
+    // After 502 steps the factorisation in use is older than the last step (interval 4).
+    steps(&mut original, 0, 502);
+    let memory = original.system().solver_memory();
+    assert!(memory.steps_since_factorization > 0, "{memory:?}");
+    let copy_states = |to: &mut QuarterCar| {
+        for (i, s) in original.system().states().as_slice().iter().enumerate() {
+            *to.system_mut().states_mut().body_mut(i) = *s;
+        }
+        to.system_mut().set_time(original.time());
+    };
+    let mut with_memory = new_car();
+    copy_states(&mut with_memory);
+    with_memory
+        .system_mut()
+        .restore_solver_memory(&memory)
+        .unwrap();
+    let mut states_only = new_car();
+    copy_states(&mut states_only);
+    let expected = steps(&mut original, 502, 600);
+    assert_eq!(steps(&mut with_memory, 502, 600), expected);
+    assert_ne!(steps(&mut states_only, 502, 600), expected);
+    let mut wrong = memory.clone();
+    wrong.lambda.pop();
+    assert!(
+        new_car()
+            .system_mut()
+            .restore_solver_memory(&wrong)
+            .is_err()
+    );
 }

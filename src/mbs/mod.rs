@@ -36,6 +36,11 @@
 //! accelerations stay unique). After each step the positions are projected back onto Φ = 0 by
 //! mass-weighted minimum-norm Newton corrections and the velocities onto Φ_q v = ν, which keeps both
 //! violations below the projection tolerance (1e-10 by default).
+//!
+//! One factorisation serves several steps ([`system::Settings::refactorization_interval`], 4 by
+//! default): every solve away from the poses it was built at is refined with exact matrix-free
+//! products Φ_q M⁻¹ Φ_qᵀ x to a relative residual of 1e-8. The factorisation's poses and age are
+//! part of a restartable state ([`system::SolverMemory`]).
 
 pub mod body;
 pub mod cli;

@@ -114,10 +114,16 @@ pub struct Settings {
     /// Relative pivot tolerance of the rank-revealing Schur factorisation.
     pub rank_tolerance: f64,
     /// Relative residual |b − S x| / |b| at which iterative refinement of the acceleration solve
-    /// stops (the constraint-acceleration error it leaves is corrected by the projection).
+    /// stops. The error it leaves in λ moves the accelerations only along the constraint
+    /// normals M⁻¹Φ_qᵀ, the directions the projection corrects after the step; λ and the
+    /// reactions keep eight digits.
     pub refinement_tolerance: f64,
     /// Refinement sweeps before S is refactorised at the current state.
     pub max_refinements: usize,
+    /// Steps one factorisation of S serves before the next dynamics evaluation rebuilds it at the
+    /// current poses (1: every step). Refinement keeps every solve exact to
+    /// `refinement_tolerance` whatever the factorisation's age; an older one costs sweeps.
+    pub refactorization_interval: u32,
 }
 
 impl Default for Settings {
@@ -126,8 +132,9 @@ impl Default for Settings {
             projection_tolerance: 1e-10,
             max_projection_iterations: 10,
             rank_tolerance: 1e-10,
-            refinement_tolerance: 1e-10,
+            refinement_tolerance: 1e-8,
             max_refinements: 6,
+            refactorization_interval: 4,
         }
     }
 }
@@ -152,6 +159,22 @@ pub struct SolverStats {
     pub refinements: u64,
     /// Solves whose refinement stalled and that refactorised S.
     pub refactorizations: u64,
+}
+
+/// Position and orientation of a body: what the constraint Jacobian depends on.
+pub type Pose = (Vector3<f64>, UnitQuaternion<f64>);
+
+/// What the next steps' solves depend on besides the body states: the factorisation of S (the
+/// poses it was built at, its age) and the multipliers the next step's first solve starts from.
+/// Part of a restartable state: with it, [`System::restore_solver_memory`] makes a copy of the
+/// system continue bit-identically.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverMemory {
+    /// None before the first factorisation.
+    pub factorized_poses: Option<Vec<Pose>>,
+    pub steps_since_factorization: u32,
+    /// λ at the end of the last step (one per constraint row).
+    pub lambda: Vec<f64>,
 }
 
 /// Time derivative of one body state in an RK stage.
@@ -185,10 +208,15 @@ struct Workspace {
     w1: Vec<[Vector3<f64>; 2]>,
     w2: Vec<[Vector3<f64>; 2]>,
     schur: PivotedCholesky,
-    /// Body poses the factorisation was built at: Φ_q, hence S, depends on the poses only (time
-    /// and inputs enter Φ, ν and γ), so the factorisation for the outputs at the end of a step
-    /// serves the next step's first stage.
-    factorized_poses: Vec<(Vector3<f64>, UnitQuaternion<f64>)>,
+    /// Body poses the factorisation was built at (None: not built yet). Φ_q, hence S, depends on
+    /// the poses only (time and inputs enter Φ, ν and γ): a solve at exactly these poses is direct.
+    factorized_poses: Option<Vec<Pose>>,
+    /// Steps taken since the factorisation was built.
+    steps_since_factorization: u32,
+    /// λ of the last stage of the last step: the start of solves with an older factorisation
+    /// outside a step (the next step's first stage, the outputs), which then depend on the state
+    /// and this memory only, not on what else the workspace last solved.
+    lambda_carry: Vec<f64>,
     rhs: Vec<f64>,
     lambda: Vec<f64>,
     /// λ of the first stage of the current step.
@@ -264,7 +292,9 @@ impl System {
             w1: vec![[Vector3::zeros(); 2]; nc],
             w2: vec![[Vector3::zeros(); 2]; nc],
             schur: PivotedCholesky::new(nc, Settings::default().rank_tolerance),
-            factorized_poses: vec![(Vector3::zeros(), UnitQuaternion::identity()); n],
+            factorized_poses: None,
+            steps_since_factorization: 0,
+            lambda_carry: vec![0.0; nc],
             rhs: vec![0.0; nc],
             lambda: vec![0.0; nc],
             lambda_start: vec![0.0; nc],
@@ -477,28 +507,91 @@ impl System {
         }
         ws.schur.factorize();
         ws.stats.factorizations += 1;
-        for (pose, s) in ws.factorized_poses.iter_mut().zip(states.as_slice()) {
-            *pose = (s.position(), s.orientation());
+        ws.steps_since_factorization = 0;
+        let poses = ws.factorized_poses.get_or_insert_with(Vec::new);
+        poses.clear();
+        poses.extend(
+            states
+                .as_slice()
+                .iter()
+                .map(|s| (s.position(), s.orientation())),
+        );
+    }
+
+    /// Whether the stored factorisation belongs to exactly the current poses (bitwise, so a
+    /// direct solve with it is the same as refactorising).
+    fn factorization_is_current(&self) -> bool {
+        let same_bits =
+            |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+        self.ws.factorized_poses.as_ref().is_some_and(|poses| {
+            poses
+                .iter()
+                .zip(self.states.as_slice())
+                .all(|(&(r, q), s)| {
+                    same_bits(r.as_slice(), s.position().as_slice())
+                        && same_bits(q.coords.as_slice(), s.orientation().coords.as_slice())
+                })
+        })
+    }
+
+    /// Factorises S at the current poses when `always` or when the stored factorisation has
+    /// served `refactorization_interval` steps; returns whether the stored one is now current.
+    fn ensure_factorization(&mut self, always: bool) -> bool {
+        if self.factorization_is_current() {
+            return true;
+        }
+        let due = self.ws.factorized_poses.is_none()
+            || self.ws.steps_since_factorization >= self.settings.refactorization_interval;
+        if always || due {
+            self.factorize_schur();
+            return true;
+        }
+        false
+    }
+
+    /// The solver's memory (see [`SolverMemory`]).
+    pub fn solver_memory(&self) -> SolverMemory {
+        SolverMemory {
+            factorized_poses: self.ws.factorized_poses.clone(),
+            steps_since_factorization: self.ws.steps_since_factorization,
+            lambda: self.ws.lambda_carry.clone(),
         }
     }
 
-    /// Factorises S unless the stored factorisation belongs to exactly the current poses (bitwise,
-    /// so the result is the same as refactorising).
-    fn ensure_factorization(&mut self) {
-        let same_bits =
-            |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
-        let current = self
-            .ws
+    /// Takes over `memory` from another system of the same mechanism: rebuilds the factorisation
+    /// at its poses (bitwise the one that system had), so this system continues exactly like it.
+    pub fn restore_solver_memory(&mut self, memory: &SolverMemory) -> Result<(), MbsError> {
+        let poses_ok = memory
             .factorized_poses
-            .iter()
-            .zip(self.states.as_slice())
-            .all(|(&(r, q), s)| {
-                same_bits(r.as_slice(), s.position().as_slice())
-                    && same_bits(q.coords.as_slice(), s.orientation().coords.as_slice())
+            .as_ref()
+            .is_none_or(|p| p.len() == self.bodies.len());
+        if !poses_ok || memory.lambda.len() != self.ws.rows.len() {
+            return Err(MbsError::InvalidModel {
+                reason: format!(
+                    "solver memory for another mechanism ({} multipliers for {} constraints)",
+                    memory.lambda.len(),
+                    self.ws.rows.len()
+                ),
             });
-        if !current {
-            self.factorize_schur();
         }
+        match &memory.factorized_poses {
+            None => self.ws.factorized_poses = None,
+            Some(poses) => {
+                let saved = self.states.clone();
+                for (i, &(r, q)) in poses.iter().enumerate() {
+                    let s = self.states.body_mut(i);
+                    s.set_position(r);
+                    s.set_orientation(q);
+                }
+                self.evaluate_rows();
+                self.update_inverse_inertia();
+                self.factorize_schur();
+                self.states = saved;
+            }
+        }
+        self.ws.steps_since_factorization = memory.steps_since_factorization;
+        self.ws.lambda_carry.copy_from_slice(&memory.lambda);
+        Ok(())
     }
 
     /// `out` = M⁻¹ Φ_qᵀ x per body, from the current rows and inverse inertias.
@@ -522,10 +615,11 @@ impl System {
     }
 
     /// Solves S x = b for the S of the current rows. The stored factorisation may belong to a
-    /// nearby state (the start of the step): iterative refinement with exact, matrix-free products
-    /// S x = Φ_q M⁻¹ Φ_qᵀ x then gains two to three digits per sweep, so one factorisation
-    /// serves a whole RK4 step and its projection. If refinement stalls (a fast-moving mechanism)
-    /// S is refactorised here. Stops at |b − S x| ≤ `target`.
+    /// nearby state (up to `refactorization_interval` steps back): iterative refinement with
+    /// exact, matrix-free products S x = Φ_q M⁻¹ Φ_qᵀ x then gains two to four digits per sweep,
+    /// so one factorisation serves several RK4 steps, their projections and outputs. If
+    /// refinement stalls (a fast-moving mechanism) S is refactorised here. Stops at
+    /// |b − S x| ≤ `target`.
     fn solve_schur(&mut self, b: &[f64], x: &mut [f64], start: SchurStart, target: f64) {
         if start != SchurStart::Guess {
             x.copy_from_slice(b);
@@ -622,9 +716,7 @@ impl System {
         self.evaluate_applied_forces();
         self.evaluate_rows();
         self.update_inverse_inertia();
-        if refactorize {
-            self.ensure_factorization();
-        }
+        let exact = refactorize && self.ensure_factorization(false);
         for i in 0..self.bodies.len() {
             let s = self.states.body(i);
             let w = s.angular_velocity();
@@ -645,9 +737,14 @@ impl System {
         }
         let rhs = std::mem::take(&mut self.ws.rhs);
         let mut lambda = std::mem::take(&mut self.ws.lambda);
+        if refactorize && !exact {
+            lambda.copy_from_slice(&self.ws.lambda_carry);
+        }
         let target =
             self.settings.refinement_tolerance * rhs.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let start = if refactorize {
+        // With a factorisation from earlier poses, a solve outside the RK stages starts from λ at
+        // the end of the last step, not from what the workspace last solved.
+        let start = if exact {
             SchurStart::Factorized
         } else {
             SchurStart::Guess
@@ -675,7 +772,7 @@ impl System {
     pub fn project(&mut self) -> Result<(), MbsError> {
         self.evaluate_rows();
         self.update_inverse_inertia();
-        self.ensure_factorization();
+        self.ensure_factorization(true);
         self.project_with_stored_factorization()
     }
 
@@ -740,7 +837,8 @@ impl System {
 
     // ----- integration -----
 
-    /// RK stage `k`; only the first stage of a step factorises S (see [`Self::solve_schur`]).
+    /// RK stage `k`; only the first stage of a step may factorise S, when the factorisation is
+    /// due (see [`Settings::refactorization_interval`] and [`Self::solve_schur`]).
     /// The refinement of stage k starts from λ of stage k − 1, the last stage's (at t + h) from
     /// the linear extrapolation 2 λ(t + h/2) − λ(t).
     fn stage_rates(&mut self, k: usize) {
@@ -799,6 +897,7 @@ impl System {
         self.time = t + h;
         self.combine(&[(2, h)]);
         self.stage_rates(3);
+        self.ws.lambda_carry.copy_from_slice(&self.ws.lambda);
         let c = h / 6.0;
         self.combine(&[(0, c), (1, 2.0 * c), (2, 2.0 * c), (3, c)]);
         let finite = self.states.as_slice().iter().all(|s| {
@@ -811,6 +910,7 @@ impl System {
         if !finite {
             return Err(MbsError::NonFinite { time: self.time });
         }
+        self.ws.steps_since_factorization = self.ws.steps_since_factorization.saturating_add(1);
         self.project_with_stored_factorization()
     }
 

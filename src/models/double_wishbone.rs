@@ -7,6 +7,7 @@ use crate::fmi::{Model, ModelError, ModelInfo, Status, StepFailure};
 use crate::mbs::body::BodyState;
 use crate::mbs::double_a_arm::{JointA, QuarterCar, QuarterCarOutputs, QuarterCarParams, Road};
 use crate::mbs::signal::RateHistory;
+use crate::mbs::system::SolverMemory;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 /// The value-reference enums and variable table generated from the model description.
@@ -17,6 +18,10 @@ use vars::{Boolean, Integer, Real};
 
 /// Numbers per body in the serialized state: position 3, quaternion 4, velocity 3, angular velocity 3.
 const BODY_STATE_LEN: usize = 13;
+/// Numbers per body pose of the solver memory's factorisation: position 3, quaternion 4.
+const POSE_LEN: usize = 7;
+/// More multipliers than any quarter car has: a forged length cannot make the reader allocate much.
+const MAX_CONSTRAINTS: u64 = 64;
 
 /// One quarter car with its FMI variables.
 pub struct DoubleWishbone {
@@ -72,6 +77,10 @@ impl DoubleWishbone {
                 *car.system_mut().states_mut().body_mut(i) = *state;
             }
             car.system_mut().set_time(t);
+            // Same mechanism (same parameters): restoring cannot fail.
+            let _ = car
+                .system_mut()
+                .restore_solver_memory(&from.system().solver_memory());
         }
         self.z_road = source.z_road;
         self.dz_road = source.dz_road;
@@ -383,6 +392,15 @@ impl Model for DoubleWishbone {
                         r.x, r.y, r.z, q.w, q.i, q.j, q.k, v.x, v.y, v.z, w.x, w.y, w.z,
                     ]);
                 }
+                // What the next steps solve with, so they continue bit-identically.
+                let memory = car.system().solver_memory();
+                out.u64(u64::from(memory.steps_since_factorization));
+                out.bool(memory.factorized_poses.is_some());
+                for (r, q) in memory.factorized_poses.iter().flatten() {
+                    out.f64s(&[r.x, r.y, r.z, q.w, q.i, q.j, q.k]);
+                }
+                out.u64(memory.lambda.len() as u64);
+                out.f64s(&memory.lambda);
             }
         }
     }
@@ -462,7 +480,35 @@ impl Model for DoubleWishbone {
             if !time.is_finite() {
                 return Err(StateError("non-finite time".to_string()));
             }
-            motion = Some((time, states));
+            let steps_since_factorization = u32::try_from(input.u64()?)
+                .map_err(|_| StateError("factorisation age out of range".to_string()))?;
+            let mut factorized_poses = None;
+            if input.bool()? {
+                let mut poses = Vec::with_capacity(states.len());
+                for _ in 0..states.len() {
+                    let mut p = [0.0; POSE_LEN];
+                    input.f64s_into(&mut p)?;
+                    if p.iter().any(|x| !x.is_finite()) {
+                        return Err(StateError("non-finite factorisation pose".to_string()));
+                    }
+                    poses.push((
+                        Vector3::new(p[0], p[1], p[2]),
+                        UnitQuaternion::new_unchecked(Quaternion::new(p[3], p[4], p[5], p[6])),
+                    ));
+                }
+                factorized_poses = Some(poses);
+            }
+            let mut lambda = vec![0.0; input.u64()?.min(MAX_CONSTRAINTS) as usize];
+            input.f64s_into(&mut lambda)?;
+            if lambda.iter().any(|x| !x.is_finite()) {
+                return Err(StateError("non-finite multipliers".to_string()));
+            }
+            let memory = SolverMemory {
+                factorized_poses,
+                steps_since_factorization,
+                lambda,
+            };
+            motion = Some((time, states, memory));
         }
         // Everything read and checked: now change the model.
         self.params = params;
@@ -475,7 +521,7 @@ impl Model for DoubleWishbone {
                 self.built_with = None;
                 self.outputs = None;
             }
-            Some((time, states)) => {
+            Some((time, states, memory)) => {
                 self.ensure_built();
                 let car = self.car.as_mut().ok_or_else(|| {
                     StateError("the stored parameters have no equilibrium".to_string())
@@ -491,6 +537,9 @@ impl Model for DoubleWishbone {
                     *car.system_mut().states_mut().body_mut(i) = s;
                 }
                 car.system_mut().set_time(time);
+                car.system_mut()
+                    .restore_solver_memory(&memory)
+                    .map_err(|e| StateError(e.to_string()))?;
                 let (z, dz) = (self.z_road, self.dz_road);
                 car.set_road_hold(z, dz, 0.0);
                 self.outputs = Some(car.outputs());
