@@ -22,6 +22,13 @@ Same machine, same run, same road (ISO 8608 class C, 20 m/s, 12 s):
     extracted once beforehand, and a bare FMU2Slave loop in Python: these show
     what a Python host adds.
 
+Accuracy: every run is compared with a converged reference, the Richardson
+extrapolation of Exudyn at h and h/2 with the analytic road (generalised-alpha
+is second order here: its error quarters with each halving). From Exudyn's
+errors at 0.5, 1 and 2 ms (a power law fitted through them) the script also
+finds the Exudyn step with the FMU's a1 error and gives the ratio at that
+matched accuracy.
+
 Exudyn and the compiled-host FMU run alternate within every repetition, so a
 change of machine speed during the run hits both. Best of N for every figure.
 OpenBLAS is limited to one thread: numpy's idle BLAS threads otherwise spin on
@@ -157,8 +164,23 @@ def bench_fmu(fmu_path, t_end, repeat, out_dt=1e-3):
         shutil.rmtree(unzip, ignore_errors=True)
 
 
+def richardson(coarse, fine, names=("a1", "tyre_force")):
+    """Second-order Richardson extrapolation of two Exudyn runs at h and h/2 (same 1 ms grid)."""
+    out = {"time": fine["time"]}
+    for n in names:
+        f = np.asarray(fine[n])
+        out[n] = f + (f - np.asarray(coarse[n])) / 3.0
+    return out
+
+
+def matched_step(steps, errors, target):
+    """Step at which a power law error = C h^p fitted through (steps, errors) equals target."""
+    p, log_c = np.polyfit(np.log(steps), np.log(errors), 1)
+    return float(np.exp((np.log(target) - log_c) / p)), float(p)
+
+
 def coarse_error(coarse, reference, name):
-    """Relative RMS error of a coarser Exudyn run on its own (coarser) output grid."""
+    """Relative RMS error of a (possibly coarser) run on its own output grid."""
     every = round((coarse["time"][1] - coarse["time"][0]) / (reference["time"][1] - reference["time"][0]))
     ref = np.asarray(reference[name])[::every]
     n = min(len(ref), len(coarse[name]))
@@ -187,6 +209,7 @@ def main(argv=None):
           f"fmpy.simulate_fmu, 1 ms communication/output interval")
 
     ex_solve_a, ex_total_a, ex_res = bench_exudyn(args.t_end, args.h, args.repeat)
+    reference = richardson(ex_res, bench_exudyn(args.t_end, args.h / 2, 1)[2])
     fmu_ok = args.fmu.is_file() and cli_path().is_file()
     ex_solve, ex_total, host_wall, host_step = [], [], [], []
     ex_coarse = {h: [] for h in COARSE_STEPS}
@@ -194,7 +217,7 @@ def main(argv=None):
     host_res = None
     with tempfile.TemporaryDirectory(prefix="dw_side_by_side_") as work:
         for _ in range(args.repeat):
-            solve, total, _ = bench_exudyn(args.t_end, args.h, 1, hermite=True)
+            solve, total, last_reference_run = bench_exudyn(args.t_end, args.h, 1, hermite=True)
             ex_solve.append(solve)
             ex_total.append(total)
             for h in COARSE_STEPS:
@@ -206,6 +229,7 @@ def main(argv=None):
                 host_step.append(step)
     paired = [e / f for e, f in zip(ex_solve, host_step)]
     paired_coarse = {h: [e / f for e, f in zip(ex_coarse[h], host_step)] for h in COARSE_STEPS}
+    exudyn_times = {args.h: list(ex_solve), **ex_coarse}
     ex_solve, ex_total = min(ex_solve), min(ex_total)
     rows = [("Exudyn `mbs.SolveDynamic`, analytic ISO road in the tyre user function", ex_solve_a),
             ("Exudyn `mbs.SolveDynamic`, road = same 1 ms table as the FMU, cubic Hermite", ex_solve),
@@ -241,13 +265,27 @@ def main(argv=None):
         for h in COARSE_STEPS:
             print(f"  - h = {h * 1e3:g} ms {', '.join(f'{r:.1f}' for r in paired_coarse[h])} "
                   f"(median {np.median(paired_coarse[h]):.1f}x)")
+        steps = (args.h,) + COARSE_STEPS
+        exudyn_runs = {args.h: last_reference_run, **coarse_res}
+        fmu_error = {}
         for name in ("a1", "tyre_force"):
-            e = er.relative_rms_error(np.asarray(host_res[name]), ex_res[name], static=None)
-            coarse = ", ".join(
-                f"h = {h * 1e3:g} ms {100 * coarse_error(coarse_res[h], ex_res, name):.3f} %"
-                for h in COARSE_STEPS)
-            print(f"- accuracy against Exudyn at h = {args.h * 1e3:g} ms (analytic road), RMS error "
-                  f"of the dynamic part: {name}: FMU {100 * e:.3f} %; Exudyn {coarse}")
+            fmu_error[name] = er.relative_rms_error(np.asarray(host_res[name]), reference[name],
+                                                    static=None)
+            exudyn = ", ".join(f"h = {h * 1e3:g} ms {100 * coarse_error(exudyn_runs[h], reference, name):.3f} %"
+                               for h in steps)
+            print(f"- accuracy against the converged reference (Richardson, Exudyn at "
+                  f"{args.h * 1e3:g} and {args.h * 5e2:g} ms, analytic road), RMS error of the dynamic "
+                  f"part: {name}: FMU {100 * fmu_error[name]:.3f} %; Exudyn (Hermite road) {exudyn}")
+        a1_errors = [coarse_error(exudyn_runs[h], reference, "a1") for h in steps]
+        h_star, order = matched_step(steps, a1_errors, fmu_error["a1"])
+        # Exudyn's time is inversely proportional to its step (0.5 -> 1 -> 2 ms: 1.9x, 2.0x):
+        # scale the time of the measured step nearest to h*.
+        nearest = min(steps, key=lambda h: abs(np.log(h / h_star)))
+        matched = [c * (nearest / h_star) / f for c, f in zip(exudyn_times[nearest], host_step)]
+        print(f"- Exudyn's a1 error grows as h^{order:.2f}; it equals the FMU's at h = "
+              f"{h_star * 1e3:.2f} ms. Ratio at that matched a1 accuracy (Exudyn's time at "
+              f"{nearest * 1e3:g} ms scaled by {nearest * 1e3:g} ms / h, paired): "
+              f"{', '.join(f'{r:.1f}' for r in matched)} (median {np.median(matched):.1f}x)")
     else:
         print(f"- FMU or CLI missing: `{args.fmu}` / `{cli_path()}` (build: `cd {ROOT} && "
               f"cargo run --release -- pack`); only the Exudyn times are reported")
