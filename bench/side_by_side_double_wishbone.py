@@ -22,6 +22,10 @@ Same machine, same run, same road (ISO 8608 class C, 20 m/s, 12 s):
     extracted once beforehand, and a bare FMU2Slave loop in Python: these show
     what a Python host adds.
 
+Exudyn runs at its own default Newton tolerances (relative 1e-8, absolute 1e-10;
+`er.EXUDYN_DEFAULT_NEWTON`): tighter ones change its outputs by < 1e-6 of their
+RMS and only cost it time. The converged reference below uses 1e-10.
+
 Accuracy: every run is compared with a converged reference, the Richardson
 extrapolation of Exudyn at h and h/2 with the analytic road (generalised-alpha
 is second order here: its error quarters with each halving). From Exudyn's
@@ -64,7 +68,7 @@ import exudyn_reference as er  # noqa: E402
 from exudyn_reference.fmu import FMU_OUTPUTS, default_fmu_path, start_values  # noqa: E402
 
 
-def bench_exudyn(t_end, h, repeat, hermite=False):
+def bench_exudyn(t_end, h, repeat, hermite=False, newton=er.EXUDYN_DEFAULT_NEWTON):
     solve, total = [], []
     for _ in range(repeat):
         t0 = time.perf_counter()
@@ -72,7 +76,7 @@ def bench_exudyn(t_end, h, repeat, hermite=False):
         if hermite:
             road = er.HermiteRoad(road, t_end, 1e-3)
         # Output every 1 ms, or every step when the step is longer.
-        res = er.simulate(road, t_end, h, out_dt=max(h, 1e-3))
+        res = er.simulate(road, t_end, h, out_dt=max(h, 1e-3), newton=newton)
         total.append(time.perf_counter() - t0)
         solve.append(res["wall_time"])
     return min(solve), min(total), res
@@ -208,8 +212,10 @@ def main(argv=None):
           f"(rho_inf {er.runner.SPECTRAL_RADIUS}), 1 ms output; FMU default settings via "
           f"fmpy.simulate_fmu, 1 ms communication/output interval")
 
-    ex_solve_a, ex_total_a, ex_res = bench_exudyn(args.t_end, args.h, args.repeat)
-    reference = richardson(ex_res, bench_exudyn(args.t_end, args.h / 2, 1)[2])
+    # The converged reference: analytic road, Newton converged to 1e-10 (one run each).
+    ex_solve_a, ex_total_a, ex_res = bench_exudyn(args.t_end, args.h, 1, newton=er.REFERENCE_NEWTON)
+    reference = richardson(ex_res, bench_exudyn(args.t_end, args.h / 2, 1,
+                                                newton=er.REFERENCE_NEWTON)[2])
     fmu_ok = args.fmu.is_file() and cli_path().is_file()
     ex_solve, ex_total, host_wall, host_step = [], [], [], []
     ex_coarse = {h: [] for h in COARSE_STEPS}
@@ -231,7 +237,8 @@ def main(argv=None):
     paired_coarse = {h: [e / f for e, f in zip(ex_coarse[h], host_step)] for h in COARSE_STEPS}
     exudyn_times = {args.h: list(ex_solve), **ex_coarse}
     ex_solve, ex_total = min(ex_solve), min(ex_total)
-    rows = [("Exudyn `mbs.SolveDynamic`, analytic ISO road in the tyre user function", ex_solve_a),
+    rows = [("Exudyn `mbs.SolveDynamic`, analytic ISO road in the tyre user function, Newton "
+             "to 1e-10 (the reference run, once)", ex_solve_a),
             ("Exudyn `mbs.SolveDynamic`, road = same 1 ms table as the FMU, cubic Hermite", ex_solve),
             ("Exudyn whole run (Hermite road; build + solve + collect)", ex_total)]
     rows += [(f"Exudyn `mbs.SolveDynamic` at h = {h * 1e3:g} ms (Hermite road)", min(ex_coarse[h]))

@@ -20,20 +20,26 @@ REFERENCE_STEP = 5e-4
 OUTPUT_INTERVAL = 1e-3
 SPECTRAL_RADIUS = 0.9
 
+#: Newton (relative, absolute) tolerances of the dynamic solver. The reference is converged
+#: tightly: the planar-identity and instability-growth checks resolve 1e-9 m and round-off-sized
+#: perturbations. The speed benchmark runs Exudyn at its own defaults, which move a1 and the
+#: tyre force by < 1e-6 of their RMS on the ISO road and cost it 20-30 % less time.
+REFERENCE_NEWTON = (1e-10, 1e-12)
+EXUDYN_DEFAULT_NEWTON = (1e-8, 1e-10)
+
 OUTPUT_NAMES = ("z1", "v1", "a1", "z_wheel", "spring_length", "spring_force",
                 "tyre_force", "travel", "constraint_violation")
 
 
 def _settings(t_end: float, h: float, out_dt: float, rho: float = SPECTRAL_RADIUS,
-              static: bool = False):
+              static: bool = False, newton: tuple = REFERENCE_NEWTON):
     ss = exu.SimulationSettings()
     ss.timeIntegration.endTime = t_end
     ss.timeIntegration.numberOfSteps = int(round(t_end / h))
     ss.timeIntegration.verboseMode = 0
     ss.timeIntegration.generalizedAlpha.spectralRadius = rho
     ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = True
-    ss.timeIntegration.newton.relativeTolerance = 1e-10
-    ss.timeIntegration.newton.absoluteTolerance = 1e-12
+    ss.timeIntegration.newton.relativeTolerance, ss.timeIntegration.newton.absoluteTolerance = newton
     ss.timeIntegration.newton.maxIterations = 25
     ss.timeIntegration.adaptiveStep = False
     ss.staticSolver.newton.relativeTolerance = 1e-12
@@ -202,7 +208,8 @@ def simulate(road="step", t_end: float = 3.0, h: float = REFERENCE_STEP,
              params: Params | dict | None = None, joint_a: str = "revolute",
              tyre_liftoff: bool = False, initial: str = "design",
              out_dt: float = OUTPUT_INTERVAL, rho: float = SPECTRAL_RADIUS,
-             spin_perturbation: float = 0.0, return_model: bool = False):
+             spin_perturbation: float = 0.0, return_model: bool = False,
+             newton: tuple = REFERENCE_NEWTON):
     """Simulate the quarter car; return dict of numpy arrays on the grid k*out_dt.
 
     ``initial='design'``: start at the design position with zero velocity
@@ -234,7 +241,7 @@ def simulate(road="step", t_end: float = 3.0, h: float = REFERENCE_STEP,
         v[mbs.GetNodeODE2Index(model.nodes[3]) + 5] += spin_perturbation
         sd.SetODE2Coordinates_t(list(v), cfg)
 
-    ss = _settings(t_end, h, out_dt, rho)
+    ss = _settings(t_end, h, out_dt, rho, newton=newton)
     t0 = _time.perf_counter()
     ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
     wall = _time.perf_counter() - t0

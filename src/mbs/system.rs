@@ -142,8 +142,9 @@ impl Default for Settings {
 /// How a Schur solve starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum SchurStart {
-    /// The factorisation belongs to the current poses: the direct solve is exact.
-    Factorized,
+    /// Direct solve only: exact when the factorisation belongs to the current poses; otherwise
+    /// the caller measures what the solution achieves (the velocity projection does).
+    Direct,
     /// Direct solve with a factorisation from a nearby state, then refinement.
     Cold,
     /// `x` holds an initial guess (λ of an earlier RK stage), then refinement.
@@ -625,7 +626,7 @@ impl System {
             x.copy_from_slice(b);
             self.ws.schur.solve(x);
         }
-        if start == SchurStart::Factorized {
+        if start == SchurStart::Direct {
             return;
         }
         let mut residual = std::mem::take(&mut self.ws.residual);
@@ -745,7 +746,7 @@ impl System {
         // With a factorisation from earlier poses, a solve outside the RK stages starts from λ at
         // the end of the last step, not from what the workspace last solved.
         let start = if exact {
-            SchurStart::Factorized
+            SchurStart::Direct
         } else {
             SchurStart::Guess
         };
@@ -798,27 +799,36 @@ impl System {
             for (r, row) in self.ws.rows.iter().enumerate() {
                 self.ws.rhs[r] = row.phi;
             }
-            self.correct(|s, d| Self::displace(s, -d[0], -d[1]));
+            self.correct(SchurStart::Cold, |s, d| Self::displace(s, -d[0], -d[1]));
         }
         let residual_pos = self.position_residual();
-        if self.velocity_residual() > tol {
+        // Velocity corrections with unrefined solves, each checked by the velocity residual the
+        // violation report needs anyway: one pass usually suffices (two to three digits each).
+        let mut residual_vel = self.velocity_residual();
+        if residual_vel > tol {
             self.update_inverse_inertia();
-            self.correct(|s, d| {
+        }
+        let mut passes = 0;
+        while residual_vel > tol && passes < self.settings.max_projection_iterations {
+            passes += 1;
+            self.correct(SchurStart::Direct, |s, d| {
                 s.set_velocity(s.velocity() - d[0]);
                 s.set_angular_velocity(s.angular_velocity() - d[1]);
             });
+            residual_vel = self.velocity_residual();
         }
-        self.violation = (residual_pos, self.velocity_residual());
+        self.violation = (residual_pos, residual_vel);
         Ok(())
     }
 
-    /// Applies `apply(state, M⁻¹ Φ_qᵀ S⁻¹ rhs)` to every body (`ws.rhs` holds rhs).
-    fn correct(&mut self, apply: impl Fn(&mut BodyState, &[Vector3<f64>; 2])) {
+    /// Applies `apply(state, M⁻¹ Φ_qᵀ S⁻¹ rhs)` to every body (`ws.rhs` holds rhs), S⁻¹ rhs
+    /// solved from `start`.
+    fn correct(&mut self, start: SchurStart, apply: impl Fn(&mut BodyState, &[Vector3<f64>; 2])) {
         let rhs = std::mem::take(&mut self.ws.rhs);
         let mut multiplier = std::mem::take(&mut self.ws.correction);
         // The correction only has to bring the residual well below the projection tolerance.
         let target = 1e-2 * self.settings.projection_tolerance;
-        self.solve_schur(&rhs, &mut multiplier, SchurStart::Cold, target);
+        self.solve_schur(&rhs, &mut multiplier, start, target);
         let mut delta = std::mem::take(&mut self.ws.delta);
         self.inverse_mass_jacobian_transpose(&multiplier, &mut delta);
         for (i, d) in delta.iter().enumerate() {
