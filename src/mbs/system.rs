@@ -804,14 +804,22 @@ impl System {
         let residual_pos = self.position_residual();
         // Velocity corrections with unrefined solves, each checked by the velocity residual the
         // violation report needs anyway: one pass usually suffices (two to three digits each).
+        // If a few passes do not (an old factorisation on a fast mechanism), a refined solve,
+        // which refactorises when refinement stalls, finishes the job.
+        const DIRECT_PASSES: usize = 3;
         let mut residual_vel = self.velocity_residual();
         if residual_vel > tol {
             self.update_inverse_inertia();
         }
         let mut passes = 0;
-        while residual_vel > tol && passes < self.settings.max_projection_iterations {
+        while residual_vel > tol && passes <= DIRECT_PASSES {
+            let start = if passes < DIRECT_PASSES {
+                SchurStart::Direct
+            } else {
+                SchurStart::Cold
+            };
             passes += 1;
-            self.correct(SchurStart::Direct, |s, d| {
+            self.correct(start, |s, d| {
                 s.set_velocity(s.velocity() - d[0]);
                 s.set_angular_velocity(s.angular_velocity() - d[1]);
             });
