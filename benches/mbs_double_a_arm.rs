@@ -2,19 +2,15 @@
 //! superposition, fixed seed) at the validated step h = 1 ms (classical RK4 + projection).
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use suspension_fmu::mbs::double_a_arm::{QuarterCar, QuarterCarParams, Road};
-use suspension_fmu::mbs::file::SignalSpec;
+use suspension_fmu::mbs::file::SignalEntry;
+use suspension_fmu::vehicle::double_a_arm::{QuarterCar, QuarterCarParams, Road};
+use suspension_fmu::vehicle::road::iso8608_entry;
 
 const T_END: f64 = 12.0;
 const H: f64 = 1e-3;
 
-fn road() -> SignalSpec {
-    SignalSpec::Iso8608 {
-        speed: 20.0,
-        seed: 42,
-        gd0: 256e-6,
-        fade_in: 1.0,
-    }
+fn road() -> SignalEntry {
+    iso8608_entry(20.0, 42, 256e-6, 1.0)
 }
 
 fn bench(c: &mut Criterion) {
@@ -34,7 +30,12 @@ fn bench(c: &mut Criterion) {
     });
     drop(start);
     // FMU-like: the road is sampled beforehand and set from outside every step.
-    let f = road().time_function("road").unwrap();
+    let f = suspension_fmu::mbs::file::build::time_function(
+        &road(),
+        &suspension_fmu::vehicle::extensions(),
+        "road",
+    )
+    .unwrap();
     let samples: Vec<[f64; 3]> = (0..=(T_END / H).round() as usize)
         .map(|k| f.eval(k as f64 * H))
         .collect();

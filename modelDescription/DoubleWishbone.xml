@@ -3,7 +3,7 @@
   fmiVersion="2.0"
   modelName="DoubleWishbone"
   guid="{3b7f2d9e-8a41-4c55-b1e6-5d0c9f7a2e31}"
-  description="Seed 000's 3D double A-arm quarter car in the Newton-Euler augmented formulation: chassis quarter on a vertical translational joint, upper arm (revolute at c), knuckle and wheel (spherical at b and d), lower arm (revolute or the paper's cylindrical joint at a), spring-damper S1-S4 and a vertical tyre on the road point A. Data: ../shared/specs/double_a_arm.json. Starts in the static equilibrium of the current parameters."
+  description="The 3D double A-arm quarter car of Optimization Process for Ride Quality of a Nonlinear Suspension Model Based on Newton-Euler's Augmented Formulation, in that formulation: chassis quarter on a vertical translational joint, upper arm (revolute at c), knuckle and wheel (spherical at b and d), lower arm (revolute or the paper's cylindrical joint at a), coil spring and damper S1-S4 and a vertical tyre on the road point A. The damper is linear (Ns, the default) or the semi-active CVSA damper of Optimization of mechatronic systems: application to a modern car equipped with a semi-active suspension, as its quasi-static map or its two-chamber hydraulic model (damper_model), driven by the valve current i_valve. Starts in the static equilibrium of the current parameters."
   author="suspension-fmu developers"
   version="0.1.0"
   license="MIT"
@@ -33,6 +33,8 @@
     <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>
     <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
     <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="A"><BaseUnit A="1"/></Unit>
+    <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/></Unit>
   </UnitDefinitions>
 
   <LogCategories>
@@ -211,7 +213,7 @@
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="Ns" valueReference="105" causality="parameter" variability="fixed"
-        description="Damper coefficient of the spring-damper">
+        description="Coefficient of the linear damper (damper_model 0)">
       <Real unit="N.s/m" start="5800.0" min="0.0" max="1000000.0"/>
     </ScalarVariable>
     <!-- index 34 -->
@@ -236,7 +238,7 @@
     </ScalarVariable>
     <!-- index 38 -->
     <ScalarVariable name="joint_a" valueReference="200" causality="parameter" variability="fixed"
-        description="Joint at a between lower arm and chassis: 0 revolute (default, stable), 1 cylindrical (the paper's table; unstable out of plane, see double_a_arm.json WARNINGS)">
+        description="Joint at a between lower arm and chassis: 0 revolute (default, stable), 1 cylindrical (the paper's table: the lower arm may also slide along its pivot axis, which leaves the out-of-plane motion statically unstable)">
       <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
     <!-- index 39 -->
@@ -244,13 +246,38 @@
         description="true: the tyre force is max(0, ...) (the wheel can leave the road); false: bilateral tyre as in the reference runs">
       <Boolean start="false"/>
     </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="i_valve" valueReference="3" causality="input" variability="continuous"
+        description="Valve current of the CVSA damper (damper_model 1 and 2), held over the communication step; saturated to the map's range">
+      <Real unit="A" start="1.0" min="0.3" max="1.6"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="damper_force" valueReference="20" causality="output" variability="continuous" initial="calculated"
+        description="Damper force along S1-S4, tension positive (it resists extension); for the hydraulic model the rod force including the static gas force">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="p_rebound" valueReference="21" causality="output" variability="continuous" initial="calculated"
+        description="Rebound chamber pressure of the hydraulic damper (damper_model 2); 0 for the other models">
+      <Real unit="Pa"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="p_compression" valueReference="22" causality="output" variability="continuous" initial="calculated"
+        description="Compression chamber pressure of the hydraulic damper (damper_model 2); 0 for the other models">
+      <Real unit="Pa"/>
+    </ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="damper_model" valueReference="201" causality="parameter" variability="fixed"
+        description="Damper physics: 0 linear damper with Ns (default), 1 quasi-static CVSA map g(i_valve, v), 2 two-chamber hydraulic CVSA damper (chamber pressures integrated implicitly inside each step)">
+      <Integer start="0" min="0" max="2"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
     <Outputs>
       <Unknown index="3" dependencies=""/>
       <Unknown index="4" dependencies=""/>
-      <Unknown index="5" dependencies="1 2" dependenciesKind="dependent dependent"/>
+      <Unknown index="5" dependencies="1 2 40" dependenciesKind="dependent dependent dependent"/>
       <Unknown index="6" dependencies=""/>
       <Unknown index="7" dependencies=""/>
       <Unknown index="8" dependencies=""/>
@@ -258,21 +285,24 @@
       <Unknown index="10" dependencies=""/>
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies=""/>
-      <Unknown index="13" dependencies=""/>
-      <Unknown index="14" dependencies=""/>
-      <Unknown index="15" dependencies=""/>
-      <Unknown index="16" dependencies=""/>
-      <Unknown index="17" dependencies=""/>
-      <Unknown index="18" dependencies=""/>
-      <Unknown index="19" dependencies=""/>
-      <Unknown index="20" dependencies=""/>
-      <Unknown index="21" dependencies=""/>
-      <Unknown index="22" dependencies=""/>
-      <Unknown index="23" dependencies=""/>
-      <Unknown index="24" dependencies=""/>
-      <Unknown index="25" dependencies=""/>
-      <Unknown index="26" dependencies=""/>
-      <Unknown index="27" dependencies=""/>
+      <Unknown index="13" dependencies="1 2 40" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="14" dependencies="1 2 40" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="15" dependencies="1 2 40" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="16" dependencies="1 2 40" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="17" dependencies="1 2 40" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="18" dependencies="1 2 40" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="19" dependencies="1 2 40" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="20" dependencies="1 2 40" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="21" dependencies="1 2 40" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="22" dependencies="1 2 40" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="23" dependencies="1 2 40" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="24" dependencies="1 2 40" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="25" dependencies="1 2 40" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="26" dependencies="1 2 40" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="27" dependencies="1 2 40" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="41" dependencies="40" dependenciesKind="dependent"/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="3"/>
@@ -300,6 +330,9 @@
       <Unknown index="25"/>
       <Unknown index="26"/>
       <Unknown index="27"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -5,6 +5,7 @@
 //!   It knows nothing of cars.
 //! - [`physics`]: damper maps, hydraulics, ... (no FMI in it).
 //! - [`mbs`]: the rigid multibody engine in the Newton-Euler augmented formulation (no FMI in it).
+//! - [`vehicle`]: corners and cars on the engine, the vehicle force elements and roads (no FMI).
 //! - [`models`]: one file per FMU model, binding physics to its model description.
 //! - [`host`]: a Rust FMI 2.0 host (dlopen) that loads and drives any FMI 2.0 CS FMU.
 //! - [`pack`]: writes `fmu/<Model>.fmu`.
@@ -16,3 +17,4 @@ pub mod model_description;
 pub mod models;
 pub mod pack;
 pub mod physics;
+pub mod vehicle;

@@ -4,8 +4,8 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use suspension_fmu::mbs::double_a_arm::{QuarterCar, QuarterCarParams, Road};
-use suspension_fmu::mbs::file::SignalSpec;
+use suspension_fmu::vehicle::double_a_arm::{QuarterCar, QuarterCarParams, Road};
+use suspension_fmu::vehicle::road::iso8608_entry;
 
 struct Counting;
 
@@ -66,12 +66,7 @@ fn stepping_does_not_allocate() {
     });
     assert_eq!(n, 0, "allocations while stepping (external road)");
 
-    let road = SignalSpec::Iso8608 {
-        speed: 20.0,
-        seed: 1,
-        gd0: 256e-6,
-        fade_in: 1.0,
-    };
+    let road = iso8608_entry(20.0, 1, 256e-6, 1.0);
     let mut car = QuarterCar::new(&QuarterCarParams::default(), Road::Function(road)).unwrap();
     let n = counted(|| car.advance(0.5, 1e-3).unwrap());
     assert_eq!(n, 0, "allocations while stepping (ISO road function)");

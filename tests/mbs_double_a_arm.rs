@@ -1,11 +1,13 @@
 //! Quarter car (double A-arm) against the spec's hand calculations.
 use nalgebra::Vector3;
+use suspension_fmu::mbs::SystemState;
 use suspension_fmu::mbs::body::rxyz_angles;
-use suspension_fmu::mbs::double_a_arm::{JointA, QuarterCar, QuarterCarParams, Road};
-use suspension_fmu::mbs::file::SignalSpec;
+use suspension_fmu::mbs::file::{SignalEntry, SignalSpec};
 use suspension_fmu::mbs::linear::{Mode, linearize};
 use suspension_fmu::mbs::signal::TimeFunction;
 use suspension_fmu::mbs::system::Settings;
+use suspension_fmu::vehicle::double_a_arm::{JointA, QuarterCar, QuarterCarParams, Road};
+use suspension_fmu::vehicle::road::iso8608_entry;
 
 /// Share of a mode shape outside the x = 0 plane (x translation, rotations about y and z).
 fn out_of_plane_share(mode: &Mode) -> f64 {
@@ -82,14 +84,14 @@ fn natural_frequencies_match_hand_calc() {
 /// seconds and asserting the constraint violation. `exact`: the tyre evaluates the road function
 /// itself; otherwise the road is set from outside every `communication` seconds (as by an FMU).
 fn run(
-    road: &SignalSpec,
+    road: &SignalEntry,
     exact: bool,
     t_end: f64,
     h: f64,
     communication: f64,
     sample: f64,
 ) -> (Vec<f64>, Vec<f64>) {
-    let f = road.time_function("road").unwrap();
+    let f = road_function(road);
     let source = if exact {
         Road::Function(road.clone())
     } else {
@@ -129,45 +131,46 @@ fn relative_rms_error(x: &[f64], reference: &[f64]) -> f64 {
     (err / sig).sqrt()
 }
 
-fn road_cases() -> Vec<(&'static str, SignalSpec)> {
+fn road_function(road: &SignalEntry) -> TimeFunction {
+    suspension_fmu::mbs::file::build::time_function(
+        road,
+        &suspension_fmu::vehicle::extensions(),
+        "road",
+    )
+    .unwrap()
+}
+
+fn road_cases() -> Vec<(&'static str, SignalEntry)> {
     vec![
         (
             "step",
-            SignalSpec::CosineStep {
+            SignalEntry::Builtin(SignalSpec::CosineStep {
                 start: 0.5,
                 duration: 0.05,
                 height: 0.05,
-            },
+            }),
         ),
         (
             "sine_1Hz",
-            SignalSpec::Sine {
+            SignalEntry::Builtin(SignalSpec::Sine {
                 amplitude: 0.02,
                 frequency: 1.0,
                 phase: 0.0,
                 offset: 0.0,
                 start: 0.0,
-            },
+            }),
         ),
         (
             "sine_10Hz",
-            SignalSpec::Sine {
+            SignalEntry::Builtin(SignalSpec::Sine {
                 amplitude: 0.02,
                 frequency: 10.0,
                 phase: 0.0,
                 offset: 0.0,
                 start: 0.0,
-            },
+            }),
         ),
-        (
-            "iso_C",
-            SignalSpec::Iso8608 {
-                speed: 20.0,
-                seed: 7,
-                gd0: 256e-6,
-                fade_in: 1.0,
-            },
-        ),
+        ("iso_C", iso8608_entry(20.0, 7, 256e-6, 1.0)),
     ]
 }
 
@@ -311,14 +314,7 @@ fn cylindrical_variant_stays_planar_but_a_tiny_perturbation_grows() {
 /// more than the refinement tolerance allows.
 #[test]
 fn one_factorisation_per_refactorization_interval() {
-    let f = SignalSpec::Iso8608 {
-        speed: 20.0,
-        seed: 7,
-        gd0: 256e-6,
-        fade_in: 0.2,
-    }
-    .time_function("road")
-    .unwrap();
+    let f = road_function(&iso8608_entry(20.0, 7, 256e-6, 0.2));
     let run = |refine: bool| {
         let mut car =
             QuarterCar::new(&QuarterCarParams::default(), Road::External { z0: 0.0 }).unwrap();
@@ -367,18 +363,12 @@ fn one_factorisation_per_refactorization_interval() {
 }
 
 /// A factorisation serves several steps and the next step's first solve starts from the last λ,
-/// so a copy of a running system continues bit-identically only with the solver memory: the
-/// states alone are not enough.
+/// so a copy of a running system continues bit-identically only with its whole state value
+/// (bodies, solver memory): the body states alone are not enough. The flat (serialised) form of
+/// the state does the same, with the factorisation rebuilt at its poses.
 #[test]
-fn solver_memory_makes_a_copy_continue_bit_identically() {
-    let f = SignalSpec::Iso8608 {
-        speed: 20.0,
-        seed: 3,
-        gd0: 256e-6,
-        fade_in: 0.1,
-    }
-    .time_function("road")
-    .unwrap();
+fn state_value_makes_a_copy_continue_bit_identically() {
+    let f = road_function(&iso8608_entry(20.0, 3, 256e-6, 0.1));
     let new_car =
         || QuarterCar::new(&QuarterCarParams::default(), Road::External { z0: 0.0 }).unwrap();
     let steps = |car: &mut QuarterCar, from: usize, to: usize| -> Vec<u64> {
@@ -394,31 +384,31 @@ fn solver_memory_makes_a_copy_continue_bit_identically() {
     let mut original = new_car();
     // After 502 steps the factorisation in use is older than the last step (interval 4).
     steps(&mut original, 0, 502);
-    let memory = original.system().solver_memory();
-    assert!(memory.steps_since_factorization > 0, "{memory:?}");
-    let copy_states = |to: &mut QuarterCar| {
-        for (i, s) in original.system().states().as_slice().iter().enumerate() {
-            *to.system_mut().states_mut().body_mut(i) = *s;
-        }
-        to.system_mut().set_time(original.time());
-    };
-    let mut with_memory = new_car();
-    copy_states(&mut with_memory);
-    with_memory
+    let snapshot = original.system().snapshot();
+    let flat = snapshot.to_values();
+    let mut with_state = new_car();
+    with_state.system_mut().restore(&snapshot).unwrap();
+    let mut from_flat = new_car();
+    from_flat
         .system_mut()
-        .restore_solver_memory(&memory)
+        .restore(&SystemState::from_values(&flat).unwrap())
         .unwrap();
     let mut states_only = new_car();
-    copy_states(&mut states_only);
+    for (i, s) in original.system().states().as_slice().iter().enumerate() {
+        *states_only.system_mut().states_mut().body_mut(i) = *s;
+    }
+    states_only.system_mut().set_time(original.time());
     let expected = steps(&mut original, 502, 600);
-    assert_eq!(steps(&mut with_memory, 502, 600), expected);
+    assert_eq!(steps(&mut with_state, 502, 600), expected);
+    assert_eq!(steps(&mut from_flat, 502, 600), expected);
     assert_ne!(steps(&mut states_only, 502, 600), expected);
-    let mut wrong = memory.clone();
-    wrong.lambda.pop();
-    assert!(
-        new_car()
-            .system_mut()
-            .restore_solver_memory(&wrong)
-            .is_err()
-    );
+    // A truncated or foreign flat state is refused.
+    assert!(SystemState::from_values(&flat[..flat.len() - 1]).is_err());
+    let pendulum = suspension_fmu::mbs::file::MechanismFile::from_json(include_str!(
+        "../mechanisms/pendulum.json"
+    ))
+    .unwrap()
+    .build_system()
+    .unwrap();
+    assert!(new_car().system_mut().restore(pendulum.state()).is_err());
 }

@@ -21,7 +21,10 @@ fn good_files_load() {
     ] {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join(format!("mechanisms/{name}.json"));
-        let sys = MechanismFile::load(&path).unwrap().build_system().unwrap();
+        let sys = MechanismFile::load(&path)
+            .unwrap()
+            .build_system_with(&suspension_fmu::vehicle::extensions())
+            .unwrap();
         let (p, v) = sys.violation();
         assert!(p < 1e-10 && v < 1e-10, "{name}: {p} {v}");
     }

@@ -30,12 +30,17 @@ trait DynModel {
     fn calculate(&mut self);
     fn initialize(&mut self, start_time: f64, logger: &Logger) -> Result<(), ModelError>;
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepFailure>;
-    fn write_state(&self, out: &mut StateWriter);
-    fn read_state(&mut self, input: &mut StateReader) -> Result<(), super::model::StateError>;
     fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, ModelError>;
     fn clone_box(&self) -> Box<dyn DynModel>;
-    fn copy_from(&mut self, other: &dyn DynModel);
-    fn as_any(&self) -> &dyn Any;
+    fn save(&self) -> Box<dyn Any + Send>;
+    /// Saves into `state` if it is a state of this model type (allocation-free then).
+    fn save_into(&self, state: &mut (dyn Any + Send)) -> bool;
+    fn restore(&mut self, state: &(dyn Any + Send)) -> Result<(), String>;
+    fn write_state(&self, state: &(dyn Any + Send), out: &mut StateWriter);
+    fn read_state(
+        &self,
+        input: &mut StateReader,
+    ) -> Result<Box<dyn Any + Send>, super::model::StateError>;
 }
 
 struct ModelBox<M: Model>(M);
@@ -82,12 +87,6 @@ impl<M: Model> DynModel for ModelBox<M> {
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepFailure> {
         self.0.do_step(time, step, logger)
     }
-    fn write_state(&self, out: &mut StateWriter) {
-        self.0.write_state(out)
-    }
-    fn read_state(&mut self, input: &mut StateReader) -> Result<(), super::model::StateError> {
-        self.0.read_state(input)
-    }
     fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, ModelError> {
         match (M::Real::from_vr(unknown), M::Real::from_vr(known)) {
             (Some(u), Some(k)) => self.0.partial_derivative(u, k),
@@ -99,13 +98,34 @@ impl<M: Model> DynModel for ModelBox<M> {
     fn clone_box(&self) -> Box<dyn DynModel> {
         Box::new(ModelBox(self.0.clone()))
     }
-    fn copy_from(&mut self, other: &dyn DynModel) {
-        if let Some(other) = other.as_any().downcast_ref::<ModelBox<M>>() {
-            self.0.clone_from(&other.0);
+    fn save(&self) -> Box<dyn Any + Send> {
+        Box::new(self.0.save_state())
+    }
+    fn save_into(&self, state: &mut (dyn Any + Send)) -> bool {
+        match state.downcast_mut::<M::State>() {
+            Some(s) => {
+                self.0.save_state_into(s);
+                true
+            }
+            None => false,
         }
     }
-    fn as_any(&self) -> &dyn Any {
-        self
+    fn restore(&mut self, state: &(dyn Any + Send)) -> Result<(), String> {
+        let state = state
+            .downcast_ref::<M::State>()
+            .ok_or_else(|| "the FMU state belongs to another model".to_string())?;
+        self.0.restore_state(state)
+    }
+    fn write_state(&self, state: &(dyn Any + Send), out: &mut StateWriter) {
+        if let Some(state) = state.downcast_ref::<M::State>() {
+            M::write_state(state, out);
+        }
+    }
+    fn read_state(
+        &self,
+        input: &mut StateReader,
+    ) -> Result<Box<dyn Any + Send>, super::model::StateError> {
+        Ok(Box::new(M::read_state(input)?))
     }
 }
 
@@ -172,10 +192,10 @@ impl Clock {
     }
 }
 
-/// A saved FMU state (fmi2GetFMUstate).
+/// A saved FMU state (fmi2GetFMUstate): the instance's clock and the model's state value.
 struct Snapshot {
     clock: Clock,
-    model: Box<dyn DynModel>,
+    model: Box<dyn Any + Send>,
 }
 
 /// Handles of FMU states are ids from this counter, never addresses: a stale or foreign handle
@@ -188,8 +208,8 @@ pub struct Component {
     logger: Logger,
     clock: Clock,
     model: Box<dyn DynModel>,
-    /// The model right after instantiation, for fmi2Reset.
-    initial_model: Box<dyn DynModel>,
+    /// The model's state right after instantiation, for fmi2Reset.
+    initial_model: Box<dyn Any + Send>,
     snapshots: Vec<(u64, Snapshot)>,
     /// The strings the last fmi2GetString handed out; the host may read them until the next call.
     returned_strings: Vec<std::ffi::CString>,
@@ -233,7 +253,7 @@ impl Component {
                 Start::String(x) => model.set_string(v.value_reference, x),
             }
         }
-        let initial_model = model.clone_box();
+        let initial_model = model.save();
         Ok(Self {
             info,
             logger,
@@ -343,7 +363,9 @@ impl Component {
 
     /// fmi2Reset: time and every value as right after fmi2Instantiate. Saved FMU states stay valid.
     pub fn reset(&mut self) -> FmiResult {
-        self.model.copy_from(self.initial_model.as_ref());
+        self.model
+            .restore(self.initial_model.as_ref())
+            .map_err(|e| FmiError::error(format!("fmi2Reset: {e}")))?;
         self.clock = Clock::AFTER_INSTANTIATION;
         self.log_event(|| "fmi2Reset".to_string());
         Ok(())
@@ -631,9 +653,9 @@ impl Component {
     pub fn get_fmu_state(&mut self, existing: Option<u64>) -> FmiResult<u64> {
         if let Some(id) = existing
             && let Some((_, snapshot)) = self.snapshots.iter_mut().find(|(sid, _)| *sid == id)
+            && self.model.save_into(snapshot.model.as_mut())
         {
             snapshot.clock = self.clock;
-            snapshot.model.copy_from(self.model.as_ref());
             return Ok(id);
         }
         let id = NEXT_SNAPSHOT_ID.fetch_add(1, Ordering::Relaxed);
@@ -641,7 +663,7 @@ impl Component {
             id,
             Snapshot {
                 clock: self.clock,
-                model: self.model.clone_box(),
+                model: self.model.save(),
             },
         ));
         Ok(id)
@@ -694,7 +716,9 @@ impl Component {
             })?;
         let snapshot = &self.snapshots[index].1;
         let clock = snapshot.clock;
-        self.model.copy_from(snapshot.model.as_ref());
+        self.model
+            .restore(snapshot.model.as_ref())
+            .map_err(|e| FmiError::error(format!("fmi2SetFMUstate: {e}")))?;
         self.clock = clock;
         self.log_event(|| format!("fmi2SetFMUstate: restored t = {}", clock.time));
         Ok(())
@@ -715,7 +739,8 @@ impl Component {
         let snapshot = self.snapshot(function, id)?;
         let mut payload = StateWriter::default();
         snapshot.clock.write(&mut payload);
-        snapshot.model.write_state(&mut payload);
+        self.model
+            .write_state(snapshot.model.as_ref(), &mut payload);
         Ok(serialize::frame(self.info.guid, &payload.bytes))
     }
 
@@ -726,14 +751,19 @@ impl Component {
             .map_err(|e| FmiError::error(format!("{F}: {e}")))?;
         let mut reader = StateReader::new(payload);
         let clock = Clock::read(&mut reader).map_err(|e| FmiError::error(format!("{F}: {e}")))?;
-        let mut model = self.model.clone_box();
-        model
+        let model = self
+            .model
             .read_state(&mut reader)
             .map_err(|e| FmiError::error(format!("{F}: {}", e.0)))?;
         reader
             .finish()
             .map_err(|e| FmiError::error(format!("{F}: {}", e.0)))?;
-        self.check_restored_values(model.as_ref())
+        // Check the values in a scratch copy: deserializing must not change the instance.
+        let mut scratch = self.model.clone_box();
+        scratch
+            .restore(model.as_ref())
+            .map_err(|e| FmiError::error(format!("{F}: {e}")))?;
+        self.check_restored_values(scratch.as_ref())
             .map_err(|e| FmiError::error(format!("{F}: {e}")))?;
         if let Some(id) = existing
             && let Some((_, snapshot)) = self.snapshots.iter_mut().find(|(sid, _)| *sid == id)

@@ -198,6 +198,19 @@ impl<'a> StateReader<'a> {
         })
     }
 
+    /// Reads a length-prefixed array of any length; a length beyond the bytes left is an error
+    /// before anything is allocated.
+    pub fn f64s_vec(&mut self) -> Result<Vec<f64>, StateError> {
+        let n = self.u64()?;
+        if n > (self.bytes.len() / 8) as u64 {
+            return Err(StateError(format!(
+                "array of {n} values in a state with {} bytes left",
+                self.bytes.len()
+            )));
+        }
+        (0..n).map(|_| self.f64()).collect()
+    }
+
     pub fn u64(&mut self) -> Result<u64, StateError> {
         Ok(u64::from_le_bytes(self.take()?))
     }
@@ -239,11 +252,17 @@ pub struct InstantiationContext<'a> {
 
 /// A model behind an FMU. Getters and setters are loads and stores; the layer has checked the
 /// call already.
+///
+/// FMU states are values: [`Model::State`] holds everything a step and the outputs depend on
+/// (inputs, parameters, the model's internal state and cached outputs), so restoring one makes
+/// the instance report the same outputs at once and continue bit-identically.
 pub trait Model: Clone + Send + 'static {
     type Real: ValueReference;
     type Integer: ValueReference;
     type Boolean: ValueReference;
     type String: ValueReference;
+    /// An FMU state of this model.
+    type State: Clone + Send + 'static;
 
     /// The generated description of this model.
     fn info() -> &'static ModelInfo;
@@ -271,10 +290,22 @@ pub trait Model: Clone + Send + 'static {
     /// called first), and leaves the outputs consistent with the new state. Must not allocate.
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepFailure>;
 
-    /// The model's part of a serialized FMU state: everything [`Model::read_state`] needs to
-    /// continue bit-identically.
-    fn write_state(&self, out: &mut StateWriter);
-    fn read_state(&mut self, input: &mut StateReader) -> Result<(), StateError>;
+    /// The current state as a value.
+    fn save_state(&self) -> Self::State;
+
+    /// The current state into an existing value; implementations reuse its allocations
+    /// (`clone_from`), so that taking a state into an existing one is allocation-free.
+    fn save_state_into(&self, state: &mut Self::State) {
+        *state = self.save_state();
+    }
+
+    /// Makes `state` the current state. Fails only when the state cannot be realised (its
+    /// parameters have no consistent initial state); the model is then unchanged.
+    fn restore_state(&mut self, state: &Self::State) -> Result<(), String>;
+
+    /// The serialized form of a state: everything [`Model::read_state`] needs.
+    fn write_state(state: &Self::State, out: &mut StateWriter);
+    fn read_state(input: &mut StateReader) -> Result<Self::State, StateError>;
 
     /// The partial derivative d unknown / d known at the current point.
     fn partial_derivative(

@@ -106,9 +106,21 @@ pub struct Marker {
 }
 
 /// States of all moving bodies; answers marker queries (the ground is at rest at the origin).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 pub struct BodyStates {
     states: Vec<BodyState>,
+}
+
+impl Clone for BodyStates {
+    fn clone(&self) -> Self {
+        Self {
+            states: self.states.clone(),
+        }
+    }
+    /// Reuses the allocation (a derived `clone_from` would allocate a new vector).
+    fn clone_from(&mut self, source: &Self) {
+        self.states.clone_from(&source.states);
+    }
 }
 
 const GROUND: BodyState = BodyState {

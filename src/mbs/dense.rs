@@ -9,7 +9,7 @@
 /// The factorisation also forms the explicit inverse L⁻ᵀ L⁻¹ of the leading block: the engine
 /// solves many times per factorisation (refinement sweeps), and a matrix-vector product has no
 /// dependency chain, while triangular substitutions are bound by the latency of each row.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct PivotedCholesky {
     n: usize,
     /// Row-major n × n; after factorisation the lower triangle holds L.
@@ -27,6 +27,35 @@ pub struct PivotedCholesky {
     padded: Vec<f64>,
     rank: usize,
     rel_tol: f64,
+}
+
+impl Clone for PivotedCholesky {
+    fn clone(&self) -> Self {
+        let mut copy = Self::new(self.n, self.rel_tol);
+        copy.clone_from(self);
+        copy
+    }
+    /// Copies what [`Self::solve`] uses (the inverse, permutation and rank); the factorisation's
+    /// scratch (L, L⁻¹, work vectors) is only sized, since every factorisation overwrites it.
+    /// Into an existing factorisation of the same size this allocates nothing.
+    fn clone_from(&mut self, source: &Self) {
+        let n = source.n;
+        self.n = n;
+        self.stride = source.stride;
+        self.rank = source.rank;
+        self.rel_tol = source.rel_tol;
+        self.inverse.clone_from(&source.inverse);
+        self.perm.clone_from(&source.perm);
+        for (scratch, len) in [
+            (&mut self.a, n * n),
+            (&mut self.l_inverse, n * n),
+            (&mut self.inv_diag, n),
+            (&mut self.work, n),
+            (&mut self.padded, source.stride),
+        ] {
+            scratch.resize(len, 0.0);
+        }
+    }
 }
 
 impl PivotedCholesky {

@@ -2,13 +2,15 @@
 //!
 //! The layout follows Exudyn's separation of concerns:
 //! - [`body`]: rigid bodies in absolute coordinates, their states and body-fixed [`Marker`]s;
-//! - [`force`]: the open [`ForceElement`] trait and the built-in force elements;
+//! - [`force`]: the open [`ForceElement`] trait (elements may own continuous and discrete states
+//!   and named parameters) and the built-in force elements;
 //! - [`joint`]: joints and drivers as algebraic constraints (Jacobian and acceleration right-hand side);
-//! - [`system`]: the [`System`] (equations of motion, assembly, equilibrium, integration);
+//! - [`signal`]: time functions and external inputs;
+//! - [`system`]: the [`System`]: structure, state value ([`SystemState`]), equations of motion,
+//!   constraint solve, projection, assembly and equilibrium, named parameters;
+//! - [`integrator`]: the time integrators (tableaus, implicit stages, stepping), apart from the system;
 //! - [`linear`]: numerical linearisation about an equilibrium (natural frequencies, mode shapes);
-//! - [`file`]: the JSON mechanism format (`docs/mechanism_format.md`);
-//! - [`double_a_arm`]: the quarter-car builder with parameter overrides and road input;
-//! - [`road`]: ISO 8608 random road by harmonic superposition.
+//! - [`file`]: the JSON mechanism format (`docs/mechanism_format.md`) and its extension registry.
 //!
 //! # Coordinates
 //! Each body has 6 absolute coordinates like paper A, q_i = (x, y, z of the centre of mass, orientation),
@@ -29,7 +31,9 @@
 //! acceleration level: Φ_q v̇ = γ.
 //!
 //! # Method
-//! Index-1 formulation with coordinate projection: each stage of a classical fixed-step RK4 solves the
+//! Index-1 formulation with coordinate projection: each stage of a fixed-step Runge-Kutta method
+//! (classical RK4; with stiff element states the additive ARK3(2)4L[2]SA pair, see
+//! [`integrator`]) solves the
 //! Schur complement (Φ_q M⁻¹ Φ_qᵀ) λ = Φ_q M⁻¹ h − γ (M is block-diagonal, so this is a small dense
 //! nc × nc matrix built from the sparse constraint rows) with a rank-revealing pivoted Cholesky
 //! factorisation, so redundant constraints do not break the solver (their multipliers are set to zero;
@@ -40,22 +44,23 @@
 //! One factorisation serves several steps ([`system::Settings::refactorization_interval`], 4 by
 //! default): every solve away from the poses it was built at is refined with exact matrix-free
 //! products Φ_q M⁻¹ Φ_qᵀ x to a relative residual of 1e-8. The factorisation's poses and age are
-//! part of a restartable state ([`system::SolverMemory`]).
+//! part of the state value ([`system::SolverMemory`] inside [`SystemState`]).
 
 pub mod body;
 pub mod cli;
 pub mod dense;
-pub mod double_a_arm;
 pub mod file;
 pub mod force;
+pub mod integrator;
 pub mod joint;
 pub mod linear;
-pub mod road;
 pub mod signal;
 pub mod system;
 
 pub use body::{BodyRef, BodyState, BodyStates, Marker, RigidBody};
-pub use force::{ElementMeasure, ForceContext, ForceElement, GeneralizedForces};
+pub use force::{
+    ElementMeasure, ElementState, ForceContext, ForceElement, GeneralizedForces, StateLayout,
+};
 pub use joint::{Joint, JointKind, JointReaction};
-pub use signal::{Inputs, Signal, TimeFunction};
-pub use system::{MbsError, System};
+pub use signal::{Inputs, Signal, TimeFunction, TimeSignal};
+pub use system::{MbsError, Parameter, System, SystemState};

@@ -1,5 +1,12 @@
 //! Prescribed signals: time functions f(t) with f' and f'', and external inputs set from outside.
-use crate::mbs::road::HarmonicRoad;
+use std::sync::Arc;
+
+/// A time function defined outside the engine (e.g. a road profile of the vehicle layer),
+/// registered for the file format through [`crate::mbs::file::Extensions`].
+pub trait TimeSignal: std::fmt::Debug + Send + Sync {
+    /// (f, f', f'') at time t.
+    fn eval(&self, t: f64) -> [f64; 3];
+}
 
 /// A function of time that also gives its first two derivatives.
 #[derive(Debug, Clone)]
@@ -21,8 +28,8 @@ pub enum TimeFunction {
         duration: f64,
         height: f64,
     },
-    /// Random road profile (harmonic superposition).
-    Road(HarmonicRoad),
+    /// A function defined outside the engine.
+    Custom(Arc<dyn TimeSignal>),
 }
 
 impl TimeFunction {
@@ -77,7 +84,7 @@ impl TimeFunction {
                     ]
                 }
             }
-            TimeFunction::Road(road) => road.eval(t),
+            TimeFunction::Custom(f) => f.eval(t),
         }
     }
 }
@@ -87,24 +94,54 @@ impl TimeFunction {
 /// a communication step see a smooth, consistent signal. When only value and rate are given
 /// ([`Inputs::set`]), the acceleration is estimated from the previous rate, which makes the hold error
 /// O(Δt³) instead of O(Δt²) (it matters for stiff tyres: Kt · ½ z'' Δt² is ~10 N on a 10 Hz road).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 pub struct Inputs {
-    names: Vec<String>,
-    values: Vec<Held>,
+    /// Shared by every copy: a snapshot of the inputs copies only the held values.
+    names: Arc<[String]>,
+    values: Vec<HeldInput>,
 }
 
-#[derive(Debug, Clone, Copy, Default)]
-struct Held {
-    t: f64,
-    value: f64,
-    rate: f64,
-    accel: f64,
+impl Clone for Inputs {
+    fn clone(&self) -> Self {
+        Self {
+            names: Arc::clone(&self.names),
+            values: self.values.clone(),
+        }
+    }
+    /// Reuses the allocation (snapshots are taken without allocating).
+    fn clone_from(&mut self, source: &Self) {
+        self.names = Arc::clone(&source.names);
+        self.values.clone_from(&source.values);
+    }
+}
+
+/// One input held over a communication step: value + rate τ + ½ accel τ², τ = t − `t`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct HeldInput {
+    pub t: f64,
+    pub value: f64,
+    pub rate: f64,
+    pub accel: f64,
 }
 
 impl Inputs {
     pub fn new(names: Vec<String>) -> Self {
-        let values = vec![Held::default(); names.len()];
-        Self { names, values }
+        let values = vec![HeldInput::default(); names.len()];
+        Self {
+            names: names.into(),
+            values,
+        }
+    }
+    /// The held value of every input (part of the system's state).
+    pub fn held(&self) -> &[HeldInput] {
+        &self.values
+    }
+    pub fn held_mut(&mut self) -> &mut [HeldInput] {
+        &mut self.values
+    }
+    /// Replaces the held values (for a state read back without names).
+    pub(crate) fn set_all_held(&mut self, values: Vec<HeldInput>) {
+        self.values = values;
     }
     pub fn names(&self) -> &[String] {
         &self.names
@@ -122,7 +159,7 @@ impl Inputs {
         } else {
             0.0
         };
-        self.values[index] = Held {
+        self.values[index] = HeldInput {
             t,
             value,
             rate,
@@ -138,7 +175,7 @@ impl Inputs {
         rate: f64,
         accel: f64,
     ) {
-        self.values[index] = Held {
+        self.values[index] = HeldInput {
             t,
             value,
             rate,
@@ -157,43 +194,6 @@ impl Inputs {
     }
 }
 
-/// The rates of a sampled input at its last two sample times, for a curvature estimate at the
-/// next sample: the derivative of the parabola through the three latest rates (second-order
-/// backward difference, any spacing). With it the hold value + rate τ + ½ curvature τ² over a
-/// communication step is accurate to O(Δt³) using past samples only, as a co-simulation slave
-/// must (a 1 ms linear hold costs ~2 % of tyre force on an ISO class C road at 20 m/s, this ~0.3 %).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct RateHistory {
-    /// (time, rate), newest first.
-    samples: [Option<(f64, f64)>; 2],
-}
-
-impl RateHistory {
-    pub fn from_samples(samples: [Option<(f64, f64)>; 2]) -> Self {
-        Self { samples }
-    }
-    pub fn samples(&self) -> [Option<(f64, f64)>; 2] {
-        self.samples
-    }
-    /// Curvature estimate at time `t` where the rate is `rate`; samples not strictly before `t`
-    /// are ignored (a restart), with one usable sample it is the first-order difference.
-    pub fn curvature(&self, t: f64, rate: f64) -> f64 {
-        match self.samples {
-            [Some((t1, r1)), Some((t2, r2))] if t2 < t1 && t1 < t => {
-                let (h1, h2) = (t - t1, t1 - t2);
-                rate * (2.0 * h1 + h2) / (h1 * (h1 + h2)) - r1 * (h1 + h2) / (h1 * h2)
-                    + r2 * h1 / (h2 * (h1 + h2))
-            }
-            [Some((t1, r1)), _] if t1 < t => (rate - r1) / (t - t1),
-            _ => 0.0,
-        }
-    }
-    /// Records the sample at `t` (after a successful step from it).
-    pub fn push(&mut self, t: f64, rate: f64) {
-        self.samples = [Some((t, rate)), self.samples[0]];
-    }
-}
-
 /// Where a prescribed quantity comes from.
 #[derive(Debug, Clone)]
 pub enum Signal {
@@ -209,28 +209,5 @@ impl Signal {
             Signal::Function(f) => f.eval(t),
             Signal::Input(i) => inputs.eval(*i, t),
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::RateHistory;
-
-    #[test]
-    fn curvature_is_exact_for_a_cubic_road_at_any_spacing() {
-        // z = t³ - 2t²: rate 3t² - 4t, curvature 6t - 4.
-        let rate = |t: f64| 3.0 * t * t - 4.0 * t;
-        let mut history = RateHistory::default();
-        assert_eq!(history.curvature(0.1, rate(0.1)), 0.0);
-        history.push(0.1, rate(0.1));
-        // One sample: the first-order difference, the curvature at the midpoint.
-        let midpoint = history.curvature(0.25, rate(0.25));
-        assert!((midpoint - (6.0 * 0.175 - 4.0)).abs() < 1e-12, "{midpoint}");
-        history.push(0.25, rate(0.25));
-        let t = 0.32;
-        let c = history.curvature(t, rate(t));
-        assert!((c - (6.0 * t - 4.0)).abs() < 1e-12, "{c}");
-        // Samples at or after t (a restart from an earlier state) are not used.
-        assert_eq!(history.curvature(0.25, rate(0.25)), 0.0);
     }
 }

@@ -64,6 +64,7 @@ impl Model for CvsaDamper {
     type Integer = vars::Integer;
     type Boolean = vars::Boolean;
     type String = vars::String;
+    type State = CvsaDamper;
 
     fn info() -> &'static ModelInfo {
         &vars::INFO
@@ -195,11 +196,24 @@ impl Model for CvsaDamper {
         Ok(())
     }
 
-    fn write_state(&self, out: &mut StateWriter) {
-        out.f64s(&self.fields());
+    fn save_state(&self) -> Self {
+        self.clone()
     }
 
-    fn read_state(&mut self, input: &mut StateReader) -> Result<(), StateError> {
+    fn save_state_into(&self, state: &mut Self) {
+        state.clone_from(self);
+    }
+
+    fn restore_state(&mut self, state: &Self) -> Result<(), String> {
+        self.clone_from(state);
+        Ok(())
+    }
+
+    fn write_state(state: &Self, out: &mut StateWriter) {
+        out.f64s(&state.fields());
+    }
+
+    fn read_state(input: &mut StateReader) -> Result<Self, StateError> {
         let mut f = [0.0; Self::STATE_LEN];
         input.f64s_into(&mut f)?;
         if f.iter().any(|x| !x.is_finite()) {
@@ -235,7 +249,9 @@ impl Model for CvsaDamper {
                 "current_min {h} A is not below current_max {i} A"
             )));
         }
-        self.map = CvsaMap {
+        let mut damper = Self::instantiate(&InstantiationContext { resource_dir: None })
+            .map_err(|e| StateError(e.to_string()))?;
+        damper.map = CvsaMap {
             knee_force_soft: a,
             knee_force_hard: b,
             slope_soft: c,
@@ -246,24 +262,24 @@ impl Model for CvsaDamper {
             current_max: i,
             velocity_regularisation: j,
         };
-        self.stops = EndStops {
+        damper.stops = EndStops {
             rebound: k,
             compression: l,
             stiffness: m,
         };
         (
-            self.extension,
-            self.velocity,
-            self.current,
-            self.force_request,
+            damper.extension,
+            damper.velocity,
+            damper.current,
+            damper.force_request,
         ) = (n, o, p, q);
         (
-            self.force,
-            self.current_for_request,
-            self.power_dissipated,
-            self.current_applied,
+            damper.force,
+            damper.current_for_request,
+            damper.power_dissipated,
+            damper.current_applied,
         ) = (r, s, t, u);
-        Ok(())
+        Ok(damper)
     }
 
     fn partial_derivative(&self, unknown: Real, known: Real) -> Result<f64, ModelError> {

@@ -1,14 +1,19 @@
-//! `DoubleWishbone`: seed 000's double A-arm quarter car as an FMU, on the multibody engine.
+//! `DoubleWishbone`: the double A-arm quarter car as an FMU, on the multibody engine.
 //! Variables: `modelDescription/DoubleWishbone.xml`; mechanism: `mechanisms/double_a_arm.json`.
+//!
+//! The model description's parameters bind to named parameters of the mechanism
+//! ([`BINDINGS`]); the FMU state is a value ([`State`]) holding the variables, the road history,
+//! the engine's state and the outputs.
 
 use crate::fmi::logger::Logger;
 use crate::fmi::model::{InstantiationContext, StateError, StateReader, StateWriter};
 use crate::fmi::{Model, ModelError, ModelInfo, Status, StepFailure};
-use crate::mbs::body::BodyState;
-use crate::mbs::double_a_arm::{JointA, QuarterCar, QuarterCarOutputs, QuarterCarParams, Road};
-use crate::mbs::signal::RateHistory;
-use crate::mbs::system::SolverMemory;
-use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use crate::mbs::SystemState;
+use crate::vehicle::damper::DamperModel;
+use crate::vehicle::double_a_arm::{
+    JointA, QuarterCar, QuarterCarOutputs, QuarterCarStructure, Road,
+};
+use crate::vehicle::road_hold::RateHistory;
 
 /// The value-reference enums and variable table generated from the model description.
 pub mod vars {
@@ -16,40 +21,105 @@ pub mod vars {
 }
 use vars::{Boolean, Integer, Real};
 
-/// Numbers per body in the serialized state: position 3, quaternion 4, velocity 3, angular velocity 3.
-const BODY_STATE_LEN: usize = 13;
-/// Numbers per body pose of the solver memory's factorisation: position 3, quaternion 4.
-const POSE_LEN: usize = 7;
-/// More multipliers than any quarter car has: a forged length cannot make the reader allocate much.
-const MAX_CONSTRAINTS: u64 = 64;
+/// The model description's numeric parameters and the mechanism paths they set.
+pub const BINDINGS: [(Real, &str); 9] = [
+    (Real::M1, "chassis_quarter.mass"),
+    (Real::M2, "upper_arm.mass"),
+    (Real::M3, "knuckle_wheel.mass"),
+    (Real::M4, "lower_arm.mass"),
+    (Real::Ks, "spring.stiffness"),
+    (Real::Ns, "damper.linear_damping"),
+    (Real::Kt, "tyre.stiffness"),
+    (Real::Nt, "tyre.damping"),
+    (Real::Ls0, "spring.free_length"),
+];
+/// The Boolean parameter `tyre_liftoff` sets this path (0 / 1).
+pub const LIFTOFF_PATH: &str = "tyre.unilateral";
 
-/// One quarter car with its FMI variables.
-pub struct DoubleWishbone {
-    params: QuarterCarParams,
+/// The variables the host sets (parameters and inputs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Values {
+    /// The values of [`BINDINGS`], in that order.
+    bound: [f64; BINDINGS.len()],
+    tyre_liftoff: bool,
+    joint_a: JointA,
+    damper: DamperModel,
     max_step: f64,
     z_road: f64,
     dz_road: f64,
+    i_valve: f64,
+}
+
+impl Values {
+    /// What the built car depends on (the inputs and the step length do not rebuild it).
+    fn structure(&self) -> (QuarterCarStructure, [f64; BINDINGS.len()], bool) {
+        (
+            QuarterCarStructure {
+                joint_a: self.joint_a,
+                damper: self.damper,
+                valve_time_constant: 0.0,
+            },
+            self.bound,
+            self.tyre_liftoff,
+        )
+    }
+
+    fn paths(&self) -> Vec<(&'static str, f64)> {
+        BINDINGS
+            .iter()
+            .zip(self.bound)
+            .map(|(&(_, path), value)| (path, value))
+            .chain([(LIFTOFF_PATH, f64::from(u8::from(self.tyre_liftoff)))])
+            .collect()
+    }
+
+    fn bound_index(vr: Real) -> Option<usize> {
+        BINDINGS.iter().position(|(v, _)| *v == vr)
+    }
+}
+
+/// An FMU state of `DoubleWishbone`.
+#[derive(Clone, Debug)]
+pub struct State {
+    values: Values,
+    road_history: RateHistory,
+    /// The engine's state (None: the car is not built yet).
+    system: Option<SystemState>,
+    outputs: Option<QuarterCarOutputs>,
+}
+
+/// One quarter car with its FMI variables.
+#[derive(Clone)]
+pub struct DoubleWishbone {
+    values: Values,
     /// dz_road at the last two communication points, for the road's curvature inside a step.
     road_history: RateHistory,
     /// Built (in static equilibrium) when the outputs are first needed after the parameters are final.
     car: Option<QuarterCar>,
-    /// The parameters `car` was built with.
-    built_with: Option<QuarterCarParams>,
+    /// What `car` was built with.
+    built_with: Option<(QuarterCarStructure, [f64; BINDINGS.len()], bool)>,
     /// Why the last build failed, reported by fmi2ExitInitializationMode.
     build_error: Option<String>,
     outputs: Option<QuarterCarOutputs>,
-    /// The body states at the start of the current step, to roll back a failed step.
-    backup: Vec<BodyState>,
+    /// The engine's state at the start of the current step, to roll back a failed step.
+    backup: Option<SystemState>,
 }
 
 impl DoubleWishbone {
     fn ensure_built(&mut self) {
-        if self.built_with == Some(self.params) && self.car.is_some() {
+        let key = self.values.structure();
+        if self.built_with == Some(key) && self.car.is_some() {
             return;
         }
-        match QuarterCar::new(&self.params, Road::External { z0: self.z_road }) {
+        match QuarterCar::build(
+            &key.0,
+            &self.values.paths(),
+            Road::External {
+                z0: self.values.z_road,
+            },
+        ) {
             Ok(car) => {
-                self.backup = car.system().states().as_slice().to_vec();
+                self.backup = Some(car.system().snapshot());
                 self.car = Some(car);
                 self.build_error = None;
             }
@@ -58,7 +128,7 @@ impl DoubleWishbone {
                 self.build_error = Some(format!("no static equilibrium for these parameters: {e}"));
             }
         }
-        self.built_with = Some(self.params);
+        self.built_with = Some(key);
     }
 
     fn output(&self, pick: impl Fn(&QuarterCarOutputs) -> f64) -> f64 {
@@ -69,60 +139,24 @@ impl DoubleWishbone {
         self.output(|o| o.reactions[joint].force2[axis])
     }
 
-    /// Copies the dynamic state of `source` (same parameters) into `self` without rebuilding.
-    fn copy_motion(&mut self, source: &Self) {
-        if let (Some(car), Some(from)) = (self.car.as_mut(), source.car.as_ref()) {
-            let t = from.time();
-            for (i, state) in from.system().states().as_slice().iter().enumerate() {
-                *car.system_mut().states_mut().body_mut(i) = *state;
-            }
-            car.system_mut().set_time(t);
-            // Same mechanism (same parameters): restoring cannot fail.
-            let _ = car
-                .system_mut()
-                .restore_solver_memory(&from.system().solver_memory());
-        }
-        self.z_road = source.z_road;
-        self.dz_road = source.dz_road;
-        self.road_history = source.road_history;
-        self.outputs = source.outputs;
-        self.build_error.clone_from(&source.build_error);
-    }
-}
-
-impl Clone for DoubleWishbone {
-    fn clone(&self) -> Self {
-        let mut copy = Self {
-            params: self.params,
-            max_step: self.max_step,
-            z_road: self.z_road,
-            dz_road: self.dz_road,
-            road_history: self.road_history,
-            car: None,
-            built_with: None,
-            build_error: None,
-            outputs: None,
-            backup: Vec::new(),
-        };
-        if self.car.is_some() {
-            copy.ensure_built();
-        }
-        copy.built_with = self.built_with;
-        copy.copy_motion(self);
-        copy
-    }
-
-    /// FMU states and fmi2Reset copy into an existing instance: only the motion when the
-    /// structure is the same, a full rebuild otherwise.
-    fn clone_from(&mut self, source: &Self) {
-        let same_structure =
-            self.params == source.params && self.car.is_some() == source.car.is_some();
-        if same_structure {
-            self.max_step = source.max_step;
-            self.copy_motion(source);
+    /// A chamber pressure of the hydraulic damper, 0 for the other damper models.
+    fn pressure(&self, pick: impl Fn(&QuarterCarOutputs) -> f64) -> f64 {
+        if self.values.damper == DamperModel::Hydraulic {
+            self.output(pick)
         } else {
-            *self = source.clone();
+            0.0
         }
+    }
+
+    /// The inputs as the car sees them at the current time: road hold and valve current.
+    fn apply_inputs(&mut self, curvature: f64) -> Result<(), String> {
+        let v = self.values;
+        let car = self
+            .car
+            .as_mut()
+            .ok_or_else(|| "the quarter car was never built".to_string())?;
+        car.set_road_hold(v.z_road, v.dz_road, curvature);
+        car.set_valve_current(v.i_valve).map_err(|e| e.to_string())
     }
 }
 
@@ -139,37 +173,49 @@ impl Model for DoubleWishbone {
     type Integer = Integer;
     type Boolean = Boolean;
     type String = vars::String;
+    type State = State;
 
     fn info() -> &'static ModelInfo {
         &vars::INFO
     }
 
     fn instantiate(_context: &InstantiationContext) -> Result<Self, ModelError> {
+        // Start values come from the model description; these are overwritten at once.
         Ok(Self {
-            params: QuarterCarParams::default(),
-            max_step: 1e-3,
-            z_road: 0.0,
-            dz_road: 0.0,
+            values: Values {
+                bound: [f64::NAN; BINDINGS.len()],
+                tyre_liftoff: false,
+                joint_a: JointA::Revolute,
+                damper: DamperModel::Linear,
+                max_step: 1e-3,
+                z_road: 0.0,
+                dz_road: 0.0,
+                i_valve: 1.0,
+            },
             road_history: RateHistory::default(),
             car: None,
             built_with: None,
             build_error: None,
             outputs: None,
-            backup: Vec::new(),
+            backup: None,
         })
     }
 
     fn get_real(&self, vr: Real) -> f64 {
-        let p = &self.params;
+        let v = &self.values;
         match vr {
-            Real::ZRoad => self.z_road,
-            Real::DzRoad => self.dz_road,
+            Real::ZRoad => v.z_road,
+            Real::DzRoad => v.dz_road,
+            Real::IValve => v.i_valve,
             Real::Z1 => self.output(|o| o.z1),
             Real::V1 => self.output(|o| o.v1),
             Real::A1 => self.output(|o| o.a1),
             Real::ZWheel => self.output(|o| o.wheel_centre.z),
             Real::SpringLength => self.output(|o| o.spring_length),
             Real::SpringForce => self.output(|o| o.spring_force),
+            Real::DamperForce => self.output(|o| o.damper.force),
+            Real::PRebound => self.pressure(|o| o.damper.p_rebound),
+            Real::PCompression => self.pressure(|o| o.damper.p_compression),
             Real::TyreForce => self.output(|o| o.tyre_force),
             Real::Travel => self.output(|o| o.suspension_travel),
             Real::ConstraintViolation => self.output(|o| o.violation.0),
@@ -189,24 +235,39 @@ impl Model for DoubleWishbone {
             Real::ReactionJ5X => self.reaction(4, 0),
             Real::ReactionJ5Y => self.reaction(4, 1),
             Real::ReactionJ5Z => self.reaction(4, 2),
-            Real::M1 => p.m1,
-            Real::M2 => p.m2,
-            Real::M3 => p.m3,
-            Real::M4 => p.m4,
-            Real::Ks => p.ks,
-            Real::Ns => p.ns,
-            Real::Kt => p.kt,
-            Real::Nt => p.nt,
-            Real::Ls0 => p.ls0,
-            Real::MaxStep => self.max_step,
+            Real::MaxStep => v.max_step,
+            Real::M1
+            | Real::M2
+            | Real::M3
+            | Real::M4
+            | Real::Ks
+            | Real::Ns
+            | Real::Kt
+            | Real::Nt
+            | Real::Ls0 => Values::bound_index(vr).map_or(f64::NAN, |k| v.bound[k]),
         }
     }
 
     fn set_real(&mut self, vr: Real, value: f64) {
-        let p = &mut self.params;
+        let v = &mut self.values;
         match vr {
-            Real::ZRoad => self.z_road = value,
-            Real::DzRoad => self.dz_road = value,
+            Real::ZRoad => v.z_road = value,
+            Real::DzRoad => v.dz_road = value,
+            Real::IValve => v.i_valve = value,
+            Real::MaxStep => v.max_step = value,
+            Real::M1
+            | Real::M2
+            | Real::M3
+            | Real::M4
+            | Real::Ks
+            | Real::Ns
+            | Real::Kt
+            | Real::Nt
+            | Real::Ls0 => {
+                if let Some(k) = Values::bound_index(vr) {
+                    v.bound[k] = value;
+                }
+            }
             // Outputs are calculated; the FMI layer never lets a host set them.
             Real::Z1
             | Real::V1
@@ -214,6 +275,9 @@ impl Model for DoubleWishbone {
             | Real::ZWheel
             | Real::SpringLength
             | Real::SpringForce
+            | Real::DamperForce
+            | Real::PRebound
+            | Real::PCompression
             | Real::TyreForce
             | Real::Travel
             | Real::ConstraintViolation
@@ -233,40 +297,37 @@ impl Model for DoubleWishbone {
             | Real::ReactionJ5X
             | Real::ReactionJ5Y
             | Real::ReactionJ5Z => {}
-            Real::M1 => p.m1 = value,
-            Real::M2 => p.m2 = value,
-            Real::M3 => p.m3 = value,
-            Real::M4 => p.m4 = value,
-            Real::Ks => p.ks = value,
-            Real::Ns => p.ns = value,
-            Real::Kt => p.kt = value,
-            Real::Nt => p.nt = value,
-            Real::Ls0 => p.ls0 = value,
-            Real::MaxStep => self.max_step = value,
         }
     }
 
     fn get_integer(&self, vr: Integer) -> i32 {
         match vr {
-            Integer::JointA => i32::from(self.params.joint_a == JointA::Cylindrical),
+            Integer::JointA => i32::from(self.values.joint_a == JointA::Cylindrical),
+            Integer::DamperModel => self.values.damper.index(),
         }
     }
 
     fn set_integer(&mut self, vr: Integer, value: i32) {
         match vr {
-            Integer::JointA => self.params.joint_a = joint_a_from(value),
+            Integer::JointA => self.values.joint_a = joint_a_from(value),
+            Integer::DamperModel => {
+                // The layer checked the declared range 0..2.
+                if let Some(model) = DamperModel::from_index(value) {
+                    self.values.damper = model;
+                }
+            }
         }
     }
 
     fn get_boolean(&self, vr: Boolean) -> bool {
         match vr {
-            Boolean::TyreLiftoff => self.params.tyre_liftoff,
+            Boolean::TyreLiftoff => self.values.tyre_liftoff,
         }
     }
 
     fn set_boolean(&mut self, vr: Boolean, value: bool) {
         match vr {
-            Boolean::TyreLiftoff => self.params.tyre_liftoff = value,
+            Boolean::TyreLiftoff => self.values.tyre_liftoff = value,
         }
     }
 
@@ -278,15 +339,13 @@ impl Model for DoubleWishbone {
         match vr {}
     }
 
-    /// Outputs at the current state with the current road input (tyre force and a1 feel the
-    /// road at once).
+    /// Outputs at the current state with the current inputs (tyre force, damper force and a1
+    /// feel them at once).
     fn calculate(&mut self) {
         self.ensure_built();
-        let (z, dz) = (self.z_road, self.dz_road);
-        self.outputs = self.car.as_mut().map(|car| {
-            car.set_road_hold(z, dz, 0.0);
-            car.outputs()
-        });
+        if self.apply_inputs(0.0).is_ok() {
+            self.outputs = self.car.as_mut().map(QuarterCar::outputs);
+        }
     }
 
     fn initialize(&mut self, start_time: f64, logger: &Logger) -> Result<(), ModelError> {
@@ -313,20 +372,21 @@ impl Model for DoubleWishbone {
 
     /// Inside the step the road follows z_road + dz_road τ + ½ c τ² (τ = t − t_k), with the
     /// curvature c estimated from dz_road at this and the last two communication points
-    /// ([`RateHistory`]).
+    /// ([`RateHistory`]); the valve current is held.
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepFailure> {
-        let (z, dz, max_step) = (self.z_road, self.dz_road, self.max_step);
+        let (dz, max_step) = (self.values.dz_road, self.values.max_step);
         let curvature = self.road_history.curvature(time, dz);
+        if let (Some(car), Some(backup)) = (self.car.as_mut(), self.backup.as_mut()) {
+            car.system_mut().set_time(time);
+            car.system().snapshot_into(backup);
+        }
+        self.apply_inputs(curvature)
+            .map_err(|reason| StepFailure::Error { reason })?;
         let Some(car) = self.car.as_mut() else {
             return Err(StepFailure::Error {
                 reason: "the quarter car was never built".to_string(),
             });
         };
-        for (slot, state) in self.backup.iter_mut().zip(car.system().states().as_slice()) {
-            *slot = *state;
-        }
-        car.system_mut().set_time(time);
-        car.set_road_hold(z, dz, curvature);
         match car.advance(step, max_step) {
             Ok(()) => {
                 self.road_history.push(time, dz);
@@ -335,10 +395,10 @@ impl Model for DoubleWishbone {
             }
             Err(e) => {
                 // Roll back to the start of the step: the instance stays usable there.
-                for (i, state) in self.backup.iter().enumerate() {
-                    *car.system_mut().states_mut().body_mut(i) = *state;
+                if let Some(backup) = &self.backup {
+                    // Same mechanism: restoring cannot fail.
+                    let _ = car.system_mut().restore(backup);
                 }
-                car.system_mut().set_time(time);
                 self.outputs = Some(car.outputs());
                 logger.log_with(Status::Discard, "logStatusDiscard", || {
                     format!("multibody step failed: {e}")
@@ -351,82 +411,100 @@ impl Model for DoubleWishbone {
         }
     }
 
-    fn write_state(&self, out: &mut StateWriter) {
-        let p = &self.params;
-        out.f64s(&[
-            p.m1,
-            p.m2,
-            p.m3,
-            p.m4,
-            p.ks,
-            p.ns,
-            p.kt,
-            p.nt,
-            p.ls0,
-            self.max_step,
-            self.z_road,
-            self.dz_road,
-        ]);
-        for sample in self.road_history.samples() {
+    fn save_state(&self) -> State {
+        State {
+            values: self.values,
+            road_history: self.road_history,
+            system: self.car.as_ref().map(|c| c.system().snapshot()),
+            outputs: self.outputs,
+        }
+    }
+
+    fn save_state_into(&self, state: &mut State) {
+        state.values = self.values;
+        state.road_history = self.road_history;
+        state.outputs = self.outputs;
+        match (&self.car, &mut state.system) {
+            (Some(car), Some(system)) => car.system().snapshot_into(system),
+            (car, system) => *system = car.as_ref().map(|c| c.system().snapshot()),
+        }
+    }
+
+    /// Same structure and parameters: copies the engine's state into the built car (time
+    /// proportional to its size); otherwise rebuilds the car first.
+    fn restore_state(&mut self, state: &State) -> Result<(), String> {
+        let previous = (self.values, self.road_history);
+        self.values = state.values;
+        self.road_history = state.road_history;
+        if let Some(system) = &state.system {
+            self.ensure_built();
+            let restored = match self.car.as_mut() {
+                Some(car) => car.system_mut().restore(system).map_err(|e| e.to_string()),
+                None => Err(self
+                    .build_error
+                    .clone()
+                    .unwrap_or_else(|| "the car could not be built".to_string())),
+            };
+            if let Err(e) = restored {
+                (self.values, self.road_history) = previous;
+                return Err(e);
+            }
+            self.outputs = state.outputs;
+            if self.outputs.is_none() {
+                // A deserialized state: the outputs follow from the state and the inputs.
+                self.outputs = self.car.as_mut().map(QuarterCar::outputs);
+            }
+        } else {
+            self.car = None;
+            self.built_with = None;
+            self.outputs = None;
+        }
+        Ok(())
+    }
+
+    fn write_state(state: &State, out: &mut StateWriter) {
+        let v = &state.values;
+        out.f64s(&v.bound);
+        out.f64s(&[v.max_step, v.z_road, v.dz_road, v.i_valve]);
+        out.bool(v.tyre_liftoff);
+        out.i32(i32::from(v.joint_a == JointA::Cylindrical));
+        out.i32(v.damper.index());
+        for sample in state.road_history.samples() {
             out.bool(sample.is_some());
             let (t, rate) = sample.unwrap_or_default();
             out.f64s(&[t, rate]);
         }
-        out.i32(i32::from(p.joint_a == JointA::Cylindrical));
-        out.bool(p.tyre_liftoff);
-        match &self.car {
+        match &state.system {
             None => out.bool(false),
-            Some(car) => {
+            Some(system) => {
                 out.bool(true);
-                out.f64(car.time());
-                let states = car.system().states().as_slice();
-                out.u64(states.len() as u64);
-                for s in states {
-                    let (r, q, v, w) = (
-                        s.position(),
-                        s.orientation(),
-                        s.velocity(),
-                        s.angular_velocity(),
-                    );
-                    out.f64s(&[
-                        r.x, r.y, r.z, q.w, q.i, q.j, q.k, v.x, v.y, v.z, w.x, w.y, w.z,
-                    ]);
-                }
-                // What the next steps solve with, so they continue bit-identically.
-                let memory = car.system().solver_memory();
-                out.u64(u64::from(memory.steps_since_factorization));
-                out.bool(memory.factorized_poses.is_some());
-                for (r, q) in memory.factorized_poses.iter().flatten() {
-                    out.f64s(&[r.x, r.y, r.z, q.w, q.i, q.j, q.k]);
-                }
-                out.u64(memory.lambda.len() as u64);
-                out.f64s(&memory.lambda);
+                out.f64s(&system.to_values());
             }
         }
     }
 
-    fn read_state(&mut self, input: &mut StateReader) -> Result<(), StateError> {
-        let mut f = [0.0; 12];
+    fn read_state(input: &mut StateReader) -> Result<State, StateError> {
+        let mut bound = [0.0; BINDINGS.len()];
+        input.f64s_into(&mut bound)?;
+        let mut f = [0.0; 4];
         input.f64s_into(&mut f)?;
-        if f.iter().any(|x| !x.is_finite()) {
+        if bound.iter().chain(&f).any(|x| !x.is_finite()) {
             return Err(StateError(
                 "non-finite parameter in the quarter-car state".to_string(),
             ));
         }
-        let [
-            m1,
-            m2,
-            m3,
-            m4,
-            ks,
-            ns,
-            kt,
-            nt,
-            ls0,
-            max_step,
-            z_road,
-            dz_road,
-        ] = f;
+        let [max_step, z_road, dz_road, i_valve] = f;
+        let tyre_liftoff = input.bool()?;
+        let joint_a = match input.i32()? {
+            0 => JointA::Revolute,
+            1 => JointA::Cylindrical,
+            other => return Err(StateError(format!("joint_a = {other} is neither 0 nor 1"))),
+        };
+        let damper = {
+            let index = input.i32()?;
+            DamperModel::from_index(index)
+                .ok_or_else(|| StateError(format!("damper_model = {index} is not 0, 1 or 2")))?
+        };
         let mut samples = [None; 2];
         for sample in &mut samples {
             let present = input.bool()?;
@@ -437,114 +515,26 @@ impl Model for DoubleWishbone {
             }
             *sample = present.then_some((pair[0], pair[1]));
         }
-        let joint_a = match input.i32()? {
-            0 => JointA::Revolute,
-            1 => JointA::Cylindrical,
-            other => return Err(StateError(format!("joint_a = {other} is neither 0 nor 1"))),
+        let system = if input.bool()? {
+            let values = input.f64s_vec()?;
+            Some(SystemState::from_values(&values).map_err(|e| StateError(e.to_string()))?)
+        } else {
+            None
         };
-        let tyre_liftoff = input.bool()?;
-        let params = QuarterCarParams {
-            m1,
-            m2,
-            m3,
-            m4,
-            ks,
-            ns,
-            kt,
-            nt,
-            ls0,
-            joint_a,
-            tyre_liftoff,
-        };
-        let mut motion = None;
-        if input.bool()? {
-            let time = input.f64()?;
-            let n = input.u64()?;
-            let mut states = Vec::new();
-            for _ in 0..n.min(64) {
-                let mut b = [0.0; BODY_STATE_LEN];
-                input.f64s_into(&mut b)?;
-                if b.iter().any(|x| !x.is_finite()) {
-                    return Err(StateError("non-finite body state".to_string()));
-                }
-                // Stored as written: renormalising would change the bits and break bit-identical restarts.
-                let orientation =
-                    UnitQuaternion::new_unchecked(Quaternion::new(b[3], b[4], b[5], b[6]));
-                let mut s = BodyState::default();
-                s.set_position(Vector3::new(b[0], b[1], b[2]));
-                s.set_orientation(orientation);
-                s.set_velocity(Vector3::new(b[7], b[8], b[9]));
-                s.set_angular_velocity(Vector3::new(b[10], b[11], b[12]));
-                states.push(s);
-            }
-            if !time.is_finite() {
-                return Err(StateError("non-finite time".to_string()));
-            }
-            let steps_since_factorization = u32::try_from(input.u64()?)
-                .map_err(|_| StateError("factorisation age out of range".to_string()))?;
-            let mut factorized_poses = None;
-            if input.bool()? {
-                let mut poses = Vec::with_capacity(states.len());
-                for _ in 0..states.len() {
-                    let mut p = [0.0; POSE_LEN];
-                    input.f64s_into(&mut p)?;
-                    if p.iter().any(|x| !x.is_finite()) {
-                        return Err(StateError("non-finite factorisation pose".to_string()));
-                    }
-                    poses.push((
-                        Vector3::new(p[0], p[1], p[2]),
-                        UnitQuaternion::new_unchecked(Quaternion::new(p[3], p[4], p[5], p[6])),
-                    ));
-                }
-                factorized_poses = Some(poses);
-            }
-            let mut lambda = vec![0.0; input.u64()?.min(MAX_CONSTRAINTS) as usize];
-            input.f64s_into(&mut lambda)?;
-            if lambda.iter().any(|x| !x.is_finite()) {
-                return Err(StateError("non-finite multipliers".to_string()));
-            }
-            let memory = SolverMemory {
-                factorized_poses,
-                steps_since_factorization,
-                lambda,
-            };
-            motion = Some((time, states, memory));
-        }
-        // Everything read and checked: now change the model.
-        self.params = params;
-        self.max_step = max_step;
-        (self.z_road, self.dz_road) = (z_road, dz_road);
-        self.road_history = RateHistory::from_samples(samples);
-        match motion {
-            None => {
-                self.car = None;
-                self.built_with = None;
-                self.outputs = None;
-            }
-            Some((time, states, memory)) => {
-                self.ensure_built();
-                let car = self.car.as_mut().ok_or_else(|| {
-                    StateError("the stored parameters have no equilibrium".to_string())
-                })?;
-                if states.len() != car.system().states().len() {
-                    return Err(StateError(format!(
-                        "{} body states for a model with {}",
-                        states.len(),
-                        car.system().states().len()
-                    )));
-                }
-                for (i, s) in states.into_iter().enumerate() {
-                    *car.system_mut().states_mut().body_mut(i) = s;
-                }
-                car.system_mut().set_time(time);
-                car.system_mut()
-                    .restore_solver_memory(&memory)
-                    .map_err(|e| StateError(e.to_string()))?;
-                let (z, dz) = (self.z_road, self.dz_road);
-                car.set_road_hold(z, dz, 0.0);
-                self.outputs = Some(car.outputs());
-            }
-        }
-        Ok(())
+        Ok(State {
+            values: Values {
+                bound,
+                tyre_liftoff,
+                joint_a,
+                damper,
+                max_step,
+                z_road,
+                dz_road,
+                i_valve,
+            },
+            road_history: RateHistory::from_samples(samples),
+            system,
+            outputs: None,
+        })
     }
 }

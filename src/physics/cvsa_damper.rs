@@ -11,7 +11,8 @@
 //! v_reg = sign(v) max(|v|, v_eps), because there the force does not depend on the current.
 
 /// The coefficients of the map.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct CvsaMap {
     /// F_k0: knee force at the softest current [N].
     pub knee_force_soft: f64,
@@ -42,6 +43,12 @@ pub struct EndStops {
     pub compression: f64,
     /// Stiffness beyond the limits [N/m].
     pub stiffness: f64,
+}
+
+impl Default for CvsaMap {
+    fn default() -> Self {
+        Self::REFERENCE
+    }
 }
 
 impl CvsaMap {

@@ -1,92 +1,11 @@
-//! Force elements: the open [`ForceElement`] trait and the built-in elements.
-//!
-//! A force element reads body states (through markers) from the [`ForceContext`] and adds forces and
-//! torques to [`GeneralizedForces`]. Other modules (e.g. a CVSA damper or a tyre model) implement the
-//! trait and add their element with [`crate::mbs::System::add_force`]; `apply` must not allocate
-//! because it runs in every integration stage.
-use crate::mbs::body::{BodyRef, BodyStates, Marker, RigidBody};
-use crate::mbs::signal::{Inputs, Signal};
+//! The built-in force elements (no states of their own).
+use super::{
+    ElementMeasure, ElementState, ForceContext, ForceElement, GeneralizedForces, line_kinematics,
+};
+use crate::element_parameters;
+use crate::mbs::body::{BodyRef, BodyStates, Marker};
+use crate::mbs::signal::Signal;
 use nalgebra::{Matrix3, Vector3};
-
-/// What a force element sees: body states, time, external inputs and mass properties.
-pub struct ForceContext<'a> {
-    pub states: &'a BodyStates,
-    pub time: f64,
-    pub inputs: &'a Inputs,
-    pub bodies: &'a [RigidBody],
-}
-
-/// One scalar summary of an element for output: e.g. spring length, its rate and the tension force.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ElementMeasure {
-    /// Length, angle or deflection (element specific, documented per element).
-    pub coordinate: f64,
-    pub rate: f64,
-    pub force: f64,
-}
-
-/// Applied forces and torques (about the CoM) per body in the global frame.
-#[derive(Debug, Clone, Default)]
-pub struct GeneralizedForces {
-    forces: Vec<Vector3<f64>>,
-    torques: Vec<Vector3<f64>>,
-}
-
-impl GeneralizedForces {
-    pub fn new(bodies: usize) -> Self {
-        Self {
-            forces: vec![Vector3::zeros(); bodies],
-            torques: vec![Vector3::zeros(); bodies],
-        }
-    }
-    pub fn clear(&mut self) {
-        self.forces.iter_mut().for_each(|f| *f = Vector3::zeros());
-        self.torques.iter_mut().for_each(|t| *t = Vector3::zeros());
-    }
-    pub fn force(&self, body: usize) -> Vector3<f64> {
-        self.forces[body]
-    }
-    pub fn torque(&self, body: usize) -> Vector3<f64> {
-        self.torques[body]
-    }
-    /// Adds a force at the CoM (ignored for the ground).
-    pub fn add_force(&mut self, body: BodyRef, force: Vector3<f64>) {
-        if let BodyRef::Body(i) = body {
-            self.forces[i] += force;
-        }
-    }
-    pub fn add_torque(&mut self, body: BodyRef, torque: Vector3<f64>) {
-        if let BodyRef::Body(i) = body {
-            self.torques[i] += torque;
-        }
-    }
-    /// Adds a global force acting at a marker point (force plus its moment about the CoM).
-    pub fn add_force_at_marker(
-        &mut self,
-        states: &BodyStates,
-        marker: &Marker,
-        force: Vector3<f64>,
-    ) {
-        if let BodyRef::Body(i) = marker.body {
-            self.forces[i] += force;
-            self.torques[i] += states.marker_arm(marker).cross(&force);
-        }
-    }
-}
-
-/// A force element. `apply` adds this element's forces for the current state.
-pub trait ForceElement: Send {
-    fn name(&self) -> &str;
-    fn apply(&self, ctx: &ForceContext, forces: &mut GeneralizedForces);
-    /// Scalar output (length/deflection, rate, force), if the element has one.
-    fn measure(&self, _ctx: &ForceContext) -> Option<ElementMeasure> {
-        None
-    }
-    /// Potential energy stored in the element (0 for dissipative or non-conservative elements).
-    fn potential_energy(&self, _ctx: &ForceContext) -> f64 {
-        0.0
-    }
-}
 
 /// Uniform gravity on every body.
 #[derive(Debug, Clone)]
@@ -95,15 +14,16 @@ pub struct Gravity {
 }
 
 impl ForceElement for Gravity {
+    element_parameters!("x" => acceleration.x, "y" => acceleration.y, "z" => acceleration.z);
     fn name(&self) -> &str {
         "gravity"
     }
-    fn apply(&self, ctx: &ForceContext, forces: &mut GeneralizedForces) {
+    fn apply(&self, ctx: &ForceContext, _own: ElementState, forces: &mut GeneralizedForces) {
         for (i, b) in ctx.bodies.iter().enumerate() {
             forces.add_force(BodyRef::Body(i), b.mass * self.acceleration);
         }
     }
-    fn potential_energy(&self, ctx: &ForceContext) -> f64 {
+    fn potential_energy(&self, ctx: &ForceContext, _own: ElementState) -> f64 {
         ctx.bodies
             .iter()
             .zip(ctx.states.as_slice())
@@ -176,19 +96,6 @@ pub struct SpringDamper {
 }
 
 impl SpringDamper {
-    /// (L, L', unit vector from marker 1 to marker 2).
-    fn kinematics(&self, states: &BodyStates) -> (f64, f64, Vector3<f64>) {
-        let d = states.marker_position(&self.marker2) - states.marker_position(&self.marker1);
-        let length = d.norm();
-        let e = if length > 0.0 {
-            d / length
-        } else {
-            Vector3::zeros()
-        };
-        let rate =
-            e.dot(&(states.marker_velocity(&self.marker2) - states.marker_velocity(&self.marker1)));
-        (length, rate, e)
-    }
     fn tension(&self, ctx: &ForceContext, length: f64, rate: f64) -> f64 {
         let dx = length - self.free_length;
         let spring = self
@@ -208,27 +115,26 @@ impl SpringDamper {
 }
 
 impl ForceElement for SpringDamper {
+    element_parameters!("stiffness" => stiffness, "damping" => damping, "free_length" => free_length);
     fn name(&self) -> &str {
         &self.name
     }
-    fn apply(&self, ctx: &ForceContext, forces: &mut GeneralizedForces) {
-        let (length, rate, e) = self.kinematics(ctx.states);
+    fn apply(&self, ctx: &ForceContext, _own: ElementState, forces: &mut GeneralizedForces) {
+        let (length, rate, e) = line_kinematics(ctx.states, &self.marker1, &self.marker2);
         let f = self.tension(ctx, length, rate);
-        // Tension pulls the two points together.
-        forces.add_force_at_marker(ctx.states, &self.marker1, f * e);
-        forces.add_force_at_marker(ctx.states, &self.marker2, -f * e);
+        forces.add_line_force(ctx.states, &self.marker1, &self.marker2, e, f);
     }
-    fn measure(&self, ctx: &ForceContext) -> Option<ElementMeasure> {
-        let (length, rate, _) = self.kinematics(ctx.states);
+    fn measure(&self, ctx: &ForceContext, _own: ElementState) -> Option<ElementMeasure> {
+        let (length, rate, _) = line_kinematics(ctx.states, &self.marker1, &self.marker2);
         Some(ElementMeasure {
             coordinate: length,
             rate,
             force: self.tension(ctx, length, rate),
         })
     }
-    fn potential_energy(&self, _ctx: &ForceContext) -> f64 {
+    fn potential_energy(&self, ctx: &ForceContext, _own: ElementState) -> f64 {
         // Only the elastic part stores energy (the actuator is an external source).
-        let (length, _, _) = self.kinematics(_ctx.states);
+        let (length, _, _) = line_kinematics(ctx.states, &self.marker1, &self.marker2);
         let dx = length - self.free_length;
         self.stiffness_curve
             .as_ref()
@@ -273,16 +179,17 @@ impl RotationalSpringDamper {
 }
 
 impl ForceElement for RotationalSpringDamper {
+    element_parameters!("stiffness" => stiffness, "damping" => damping, "free_angle" => free_angle);
     fn name(&self) -> &str {
         &self.name
     }
-    fn apply(&self, ctx: &ForceContext, forces: &mut GeneralizedForces) {
+    fn apply(&self, ctx: &ForceContext, _own: ElementState, forces: &mut GeneralizedForces) {
         let (angle, rate, axis) = relative_angle(ctx.states, &self.marker1, &self.marker2);
         let m = self.moment(angle, rate);
         forces.add_torque(self.marker1.body, m * axis);
         forces.add_torque(self.marker2.body, -m * axis);
     }
-    fn measure(&self, ctx: &ForceContext) -> Option<ElementMeasure> {
+    fn measure(&self, ctx: &ForceContext, _own: ElementState) -> Option<ElementMeasure> {
         let (angle, rate, _) = relative_angle(ctx.states, &self.marker1, &self.marker2);
         Some(ElementMeasure {
             coordinate: angle,
@@ -290,7 +197,7 @@ impl ForceElement for RotationalSpringDamper {
             force: self.moment(angle, rate),
         })
     }
-    fn potential_energy(&self, ctx: &ForceContext) -> f64 {
+    fn potential_energy(&self, ctx: &ForceContext, _own: ElementState) -> f64 {
         let (angle, _, _) = relative_angle(ctx.states, &self.marker1, &self.marker2);
         0.5 * self.stiffness * (angle - self.free_angle).powi(2)
     }
@@ -330,7 +237,7 @@ impl ForceElement for Bushing {
     fn name(&self) -> &str {
         &self.name
     }
-    fn apply(&self, ctx: &ForceContext, forces: &mut GeneralizedForces) {
+    fn apply(&self, ctx: &ForceContext, _own: ElementState, forces: &mut GeneralizedForces) {
         let ([d, theta, dd, dtheta], a1) = self.deformation(ctx.states);
         let k = &self.stiffness;
         let c = &self.damping;
@@ -354,7 +261,7 @@ impl ForceElement for Bushing {
         let arm = p2 - ctx.states.marker_position(&self.marker1);
         forces.add_torque(self.marker1.body, t + arm.cross(&f));
     }
-    fn potential_energy(&self, ctx: &ForceContext) -> f64 {
+    fn potential_energy(&self, ctx: &ForceContext, _own: ElementState) -> f64 {
         let ([d, theta, _, _], _) = self.deformation(ctx.states);
         let k = &self.stiffness;
         0.5 * (0..3)
@@ -388,10 +295,11 @@ fn scale_at(scale: &Option<Signal>, ctx: &ForceContext) -> f64 {
 }
 
 impl ForceElement for AppliedForce {
+    element_parameters!("x" => force.x, "y" => force.y, "z" => force.z);
     fn name(&self) -> &str {
         &self.name
     }
-    fn apply(&self, ctx: &ForceContext, forces: &mut GeneralizedForces) {
+    fn apply(&self, ctx: &ForceContext, _own: ElementState, forces: &mut GeneralizedForces) {
         forces.add_force_at_marker(
             ctx.states,
             &self.marker,
@@ -401,10 +309,11 @@ impl ForceElement for AppliedForce {
 }
 
 impl ForceElement for AppliedTorque {
+    element_parameters!("x" => torque.x, "y" => torque.y, "z" => torque.z);
     fn name(&self) -> &str {
         &self.name
     }
-    fn apply(&self, ctx: &ForceContext, forces: &mut GeneralizedForces) {
+    fn apply(&self, ctx: &ForceContext, _own: ElementState, forces: &mut GeneralizedForces) {
         forces.add_torque(self.body, scale_at(&self.scale, ctx) * self.torque);
     }
 }
@@ -424,7 +333,8 @@ pub struct VerticalContact {
 }
 
 impl VerticalContact {
-    fn evaluate(&self, ctx: &ForceContext) -> ElementMeasure {
+    /// Deflection, its rate and Fz at the current state.
+    pub fn evaluate(&self, ctx: &ForceContext) -> ElementMeasure {
         let [z_a, dz_a, _] = self.road.eval(ctx.time, ctx.inputs);
         let deflection = self.free_radius - (ctx.states.marker_position(&self.marker).z - z_a);
         let rate = dz_a - ctx.states.marker_velocity(&self.marker).z;
@@ -438,17 +348,18 @@ impl VerticalContact {
 }
 
 impl ForceElement for VerticalContact {
+    element_parameters!("stiffness" => stiffness, "damping" => damping, "free_radius" => free_radius, "unilateral" => unilateral);
     fn name(&self) -> &str {
         &self.name
     }
-    fn apply(&self, ctx: &ForceContext, forces: &mut GeneralizedForces) {
+    fn apply(&self, ctx: &ForceContext, _own: ElementState, forces: &mut GeneralizedForces) {
         let fz = self.evaluate(ctx).force;
         forces.add_force_at_marker(ctx.states, &self.marker, Vector3::new(0.0, 0.0, fz));
     }
-    fn measure(&self, ctx: &ForceContext) -> Option<ElementMeasure> {
+    fn measure(&self, ctx: &ForceContext, _own: ElementState) -> Option<ElementMeasure> {
         Some(self.evaluate(ctx))
     }
-    fn potential_energy(&self, ctx: &ForceContext) -> f64 {
+    fn potential_energy(&self, ctx: &ForceContext, _own: ElementState) -> f64 {
         let deflection = self.evaluate(ctx).coordinate;
         if self.unilateral && deflection < 0.0 {
             0.0

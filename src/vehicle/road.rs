@@ -102,3 +102,66 @@ impl HarmonicRoad {
         [0.5 * (1.0 - c), 0.5 * w * s, 0.5 * w * w * c]
     }
 }
+
+impl crate::mbs::TimeSignal for HarmonicRoad {
+    fn eval(&self, t: f64) -> [f64; 3] {
+        HarmonicRoad::eval(self, t)
+    }
+}
+
+fn default_gd0() -> f64 {
+    256e-6
+}
+fn default_fade_in() -> f64 {
+    1.0
+}
+
+/// The file entry of signal type `iso8608`.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Iso8608Spec {
+    #[serde(rename = "type")]
+    _kind: String,
+    speed: f64,
+    seed: u64,
+    #[serde(default = "default_gd0")]
+    gd0: f64,
+    #[serde(default = "default_fade_in")]
+    fade_in: f64,
+}
+
+/// The factory of signal type `iso8608` (an ISO 8608 road by harmonic superposition).
+pub fn build_signal(
+    spec: &crate::mbs::file::ExtensionSpec,
+    path: &str,
+) -> Result<std::sync::Arc<dyn crate::mbs::TimeSignal>, crate::mbs::file::FileError> {
+    let s: Iso8608Spec = spec.parse(path)?;
+    for (key, value) in [("speed", s.speed), ("gd0", s.gd0)] {
+        crate::mbs::file::build::check_positive(format!("{path}.{key}"), value)?;
+    }
+    let p = Iso8608 {
+        gd0: s.gd0,
+        fade_in: s.fade_in,
+        ..Iso8608::class_c(s.speed, s.seed)
+    };
+    Ok(std::sync::Arc::new(HarmonicRoad::iso8608(&p)))
+}
+
+/// A file signal entry of type `iso8608` (class C unless `gd0` says otherwise).
+pub fn iso8608_entry(
+    speed: f64,
+    seed: u64,
+    gd0: f64,
+    fade_in: f64,
+) -> crate::mbs::file::SignalEntry {
+    let mut fields = serde_json::Map::new();
+    fields.insert("speed".into(), speed.into());
+    fields.insert("seed".into(), seed.into());
+    fields.insert("gd0".into(), gd0.into());
+    fields.insert("fade_in".into(), fade_in.into());
+    crate::mbs::file::SignalEntry::Extension(crate::mbs::file::ExtensionSpec {
+        kind: "iso8608".to_string(),
+        name: String::new(),
+        fields,
+    })
+}

@@ -1,0 +1,244 @@
+//! Initial conditions and linearisation support: dense Jacobian and mass matrix, assembly
+//! (Newton on Φ = 0), the static equilibrium (Newton on h − Φ_qᵀ λ = 0 with the elements at their
+//! steady states) and tangent matrices.
+use super::{MbsError, System};
+use crate::mbs::body::BodyState;
+use crate::mbs::force::ForceContext;
+use nalgebra::{DMatrix, DVector, Vector3};
+
+impl System {
+    // ----- initial conditions -----
+
+    /// Dense constraint Jacobian Φ_q (nc × 6n, columns per body: v then ω) at the current state.
+    pub fn constraint_jacobian(&mut self) -> DMatrix<f64> {
+        self.evaluate_rows();
+        let mut jac = DMatrix::zeros(self.ws.rows.len(), 6 * self.bodies.len());
+        for (j, range) in self.joint_rows.iter().enumerate() {
+            let (b1, b2) = self.row_bodies(j);
+            for r in range.clone() {
+                let row = &self.ws.rows[r];
+                for (b, e) in [(b1, &row.jac1), (b2, &row.jac2)] {
+                    if let Some(b) = b {
+                        for k in 0..3 {
+                            jac[(r, 6 * b + k)] += e[0][k];
+                            jac[(r, 6 * b + 3 + k)] += e[1][k];
+                        }
+                    }
+                }
+            }
+        }
+        jac
+    }
+
+    /// Block-diagonal mass matrix diag(m I, A J' Aᵀ) (6n × 6n) at the current state.
+    pub fn mass_matrix(&self) -> DMatrix<f64> {
+        let n = self.bodies.len();
+        let mut m = DMatrix::zeros(6 * n, 6 * n);
+        for (i, (b, s)) in self
+            .bodies
+            .iter()
+            .zip(self.state.bodies.as_slice())
+            .enumerate()
+        {
+            let inertia = s.rotation() * b.inertia * s.rotation().transpose();
+            for k in 0..3 {
+                m[(6 * i + k, 6 * i + k)] = b.mass;
+                for l in 0..3 {
+                    m[(6 * i + 3 + k, 6 * i + 3 + l)] = inertia[(k, l)];
+                }
+            }
+        }
+        m
+    }
+
+    /// Newton corrections of the dense pseudo-inverse solves with round-off entries removed: a
+    /// correction entry below 1e-13 of the largest carries no information, and dropping it keeps
+    /// exactly decoupled coordinates (e.g. the out-of-plane ones of a planar suspension) exactly zero,
+    /// which matters when they belong to a statically unstable mode.
+    fn chopped(mut delta: DVector<f64>) -> DVector<f64> {
+        let threshold = 1e-13 * delta.amax();
+        delta
+            .iter_mut()
+            .filter(|x| x.abs() < threshold)
+            .for_each(|x| *x = 0.0);
+        delta
+    }
+
+    fn displace_all(&mut self, delta: &DVector<f64>) {
+        for i in 0..self.bodies.len() {
+            let dr = Vector3::new(delta[6 * i], delta[6 * i + 1], delta[6 * i + 2]);
+            let dt = Vector3::new(delta[6 * i + 3], delta[6 * i + 4], delta[6 * i + 5]);
+            Self::displace(self.state.bodies.body_mut(i), dr, dt);
+        }
+    }
+
+    fn constraint_vector(&self) -> DVector<f64> {
+        DVector::from_iterator(self.ws.rows.len(), self.ws.rows.iter().map(|r| r.phi))
+    }
+
+    /// Assembles the mechanism from approximate positions (Newton on Φ = 0 with minimum-norm
+    /// corrections), then makes the velocities consistent (mass-weighted projection) and puts
+    /// the elements' states at their steady state for that motion.
+    pub fn assemble(&mut self) -> Result<(), MbsError> {
+        const MAX_ITERATIONS: usize = 50;
+        let tol = 0.1 * self.settings.projection_tolerance;
+        let mut residual = f64::INFINITY;
+        for iteration in 0..=MAX_ITERATIONS {
+            let jac = self.constraint_jacobian();
+            let phi = self.constraint_vector();
+            residual = phi.norm();
+            if residual <= tol {
+                self.project()?;
+                self.settle_elements();
+                return Ok(());
+            }
+            if iteration == MAX_ITERATIONS || !residual.is_finite() {
+                break;
+            }
+            let pinv = jac
+                .pseudo_inverse(1e-12)
+                .map_err(|_| MbsError::AssemblyFailed {
+                    residual,
+                    iterations: iteration,
+                })?;
+            self.displace_all(&Self::chopped(-(pinv * phi)));
+        }
+        Err(MbsError::AssemblyFailed {
+            residual,
+            iterations: MAX_ITERATIONS,
+        })
+    }
+
+    /// Sets every element's states to their steady state at the current kinematics.
+    pub fn settle_elements(&mut self) {
+        let ctx = ForceContext {
+            states: &self.state.bodies,
+            time: self.state.time,
+            inputs: &self.state.inputs,
+            bodies: &self.bodies,
+        };
+        for (f, slot) in self.forces.iter().zip(&self.slots) {
+            f.steady_state(
+                &ctx,
+                &mut self.state.continuous[slot.continuous.clone()],
+                &mut self.state.discrete[slot.discrete.clone()],
+            );
+        }
+    }
+
+    /// Generalized force residual h(q, v) − Φ_qᵀ λ (6n) at the current state, with the elements
+    /// at their steady states (quasi-static).
+    fn force_residual(&mut self, lambda: &DVector<f64>) -> DVector<f64> {
+        self.settle_elements();
+        self.evaluate_applied_forces();
+        let jac = self.constraint_jacobian();
+        let n = self.bodies.len();
+        let mut h = DVector::zeros(6 * n);
+        for i in 0..n {
+            let s = self.state.bodies.body(i);
+            let w = s.angular_velocity();
+            let inertia = s.rotation() * self.bodies[i].inertia * s.rotation().transpose();
+            let torque = self.ws.forces.torque(i) - w.cross(&(inertia * w));
+            for k in 0..3 {
+                h[6 * i + k] = self.ws.forces.force(i)[k];
+                h[6 * i + 3 + k] = torque[k];
+            }
+        }
+        h - jac.transpose() * lambda
+    }
+
+    /// Tangent matrices at the current state for fixed λ by central differences:
+    /// K = −∂(h − Φ_qᵀλ)/∂q (position perturbations: translations and global rotation vectors) and
+    /// C = −∂h/∂v.
+    pub fn tangent_matrices(&mut self, lambda: &DVector<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+        let n6 = 6 * self.bodies.len();
+        let saved: Vec<BodyState> = self.state.bodies.as_slice().to_vec();
+        let mut k = DMatrix::zeros(n6, n6);
+        let mut c = DMatrix::zeros(n6, n6);
+        for col in 0..n6 {
+            let (body, dof) = (col / 6, col % 6);
+            let eps = 1e-6;
+            for (matrix, velocity) in [(&mut k, false), (&mut c, true)] {
+                let eval = |sign: f64, sys: &mut Self| {
+                    let mut delta = DVector::zeros(n6);
+                    delta[col] = sign * eps;
+                    if velocity {
+                        let s = sys.state.bodies.body_mut(body);
+                        let mut v = [s.velocity(), s.angular_velocity()];
+                        v[dof / 3][dof % 3] += sign * eps;
+                        s.set_velocity(v[0]);
+                        s.set_angular_velocity(v[1]);
+                    } else {
+                        sys.displace_all(&delta);
+                    }
+                    let r = sys.force_residual(lambda);
+                    for (i, s) in saved.iter().enumerate() {
+                        *sys.state.bodies.body_mut(i) = *s;
+                    }
+                    r
+                };
+                let plus = eval(1.0, self);
+                let minus = eval(-1.0, self);
+                matrix.set_column(col, &(-(plus - minus) / (2.0 * eps)));
+            }
+        }
+        (k, c)
+    }
+
+    /// Static equilibrium at the current time: zero velocities, h(q) − Φ_qᵀ λ = 0 and Φ(q) = 0, by
+    /// Newton with a finite-difference tangent and minimum-norm (pseudo-inverse) corrections, so
+    /// neutral directions and redundant constraints are harmless. Leaves λ and accelerations current.
+    pub fn static_equilibrium(&mut self) -> Result<(), MbsError> {
+        const MAX_ITERATIONS: usize = 50;
+        self.assemble()?;
+        let n = self.bodies.len();
+        for i in 0..n {
+            let s = self.state.bodies.body_mut(i);
+            s.set_velocity(Vector3::zeros());
+            s.set_angular_velocity(Vector3::zeros());
+        }
+        self.settle_elements();
+        self.evaluate_dynamics();
+        let mut lambda = DVector::from_column_slice(&self.ws.lambda);
+        let (n6, nc) = (6 * n, self.ws.rows.len());
+        let scale = self.bodies.iter().map(|b| b.mass).sum::<f64>().max(1.0) * 10.0;
+        let mut residual = f64::INFINITY;
+        for iteration in 0..=MAX_ITERATIONS {
+            let r1 = self.force_residual(&lambda);
+            let phi = self.constraint_vector();
+            residual = (r1.amax() / scale).max(phi.amax());
+            if residual < 1e-11 {
+                self.project()?;
+                self.settle_elements();
+                self.evaluate_dynamics();
+                return Ok(());
+            }
+            if iteration == MAX_ITERATIONS || !residual.is_finite() {
+                break;
+            }
+            let jac = self.constraint_jacobian();
+            let (k, _) = self.tangent_matrices(&lambda);
+            let mut a = DMatrix::zeros(n6 + nc, n6 + nc);
+            a.view_mut((0, 0), (n6, n6)).copy_from(&k);
+            a.view_mut((0, n6), (n6, nc)).copy_from(&jac.transpose());
+            a.view_mut((n6, 0), (nc, n6)).copy_from(&jac);
+            let mut b = DVector::zeros(n6 + nc);
+            b.rows_mut(0, n6).copy_from(&r1);
+            b.rows_mut(n6, nc).copy_from(&(-phi));
+            // K δ + Φ_qᵀ Δλ = r1 and Φ_q δ = −Φ (from r1 − K δ − Φ_qᵀ Δλ = 0).
+            let pinv = a
+                .pseudo_inverse(1e-12)
+                .map_err(|_| MbsError::EquilibriumFailed {
+                    residual,
+                    iterations: iteration,
+                })?;
+            let x = Self::chopped(pinv * b);
+            self.displace_all(&x.rows(0, n6).into_owned());
+            lambda += x.rows(n6, nc);
+        }
+        Err(MbsError::EquilibriumFailed {
+            residual,
+            iterations: MAX_ITERATIONS,
+        })
+    }
+}
