@@ -3,7 +3,10 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use suspension_fmu::mbs::file::SignalEntry;
-use suspension_fmu::vehicle::double_a_arm::{QuarterCar, QuarterCarParams, Road};
+use suspension_fmu::vehicle::damper::DamperModel;
+use suspension_fmu::vehicle::double_a_arm::{
+    QuarterCar, QuarterCarParams, QuarterCarStructure, Road,
+};
 use suspension_fmu::vehicle::road::iso8608_entry;
 
 const T_END: f64 = 12.0;
@@ -55,5 +58,47 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// The cost per step of the three damper models side by side: 1 s of the class C road with the
+/// road sampled and set from outside every 1 ms step, as the FMU does.
+fn damper_models(c: &mut Criterion) {
+    let mut group = c.benchmark_group("damper_model_1s");
+    group.sample_size(10);
+    let f = suspension_fmu::mbs::file::build::time_function(
+        &road(),
+        &suspension_fmu::vehicle::extensions(),
+        "road",
+    )
+    .unwrap();
+    let samples: Vec<[f64; 3]> = (0..=1000).map(|k| f.eval(2.0 + k as f64 * H)).collect();
+    for model in [
+        DamperModel::Linear,
+        DamperModel::Map,
+        DamperModel::Hydraulic,
+    ] {
+        let params = QuarterCarParams::default();
+        let structure = QuarterCarStructure {
+            damper: model,
+            ..params.structure()
+        };
+        group.bench_function(format!("{}_{}", model.index(), model.name()), |b| {
+            b.iter_batched(
+                || {
+                    QuarterCar::build(&structure, &params.paths(), Road::External { z0: 0.0 })
+                        .unwrap()
+                },
+                |mut car| {
+                    for s in &samples[..samples.len() - 1] {
+                        car.set_road_hold(s[0], s[1], s[2]);
+                        car.advance(H, H).unwrap();
+                        black_box(car.outputs());
+                    }
+                },
+                criterion::BatchSize::LargeInput,
+            )
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench, damper_models);
 criterion_main!(benches);
