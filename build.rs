@@ -206,6 +206,19 @@ fn write_enum(
         names.push(name);
     }
     writeln!(w, "}}").ok();
+    if !vars.is_empty() {
+        writeln!(w, "impl {type_name} {{").ok();
+        writeln!(w, "    /// This variable's value reference.").ok();
+        writeln!(
+            w,
+            "    pub fn value_reference(self) -> u32 {{\n        match self {{"
+        )
+        .ok();
+        for (v, name) in vars.iter().zip(&names) {
+            writeln!(w, "            Self::{name} => {},", v.value_reference).ok();
+        }
+        writeln!(w, "        }}\n    }}\n}}").ok();
+    }
     writeln!(w, "impl crate::fmi::ValueReference for {type_name} {{").ok();
     writeln!(w, "    fn from_vr(vr: u32) -> Option<Self> {{").ok();
     if vars.is_empty() {

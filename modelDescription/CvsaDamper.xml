@@ -3,7 +3,7 @@
   fmiVersion="2.0"
   modelName="CvsaDamper"
   guid="{8c4e3a2b-5d1f-4c6e-9a7b-0f2d4e6a8c10}"
-  description="Quasi-static CVSA semi-active damper: force map g(i, v) with rebound/compression asymmetry, valve current saturated to 0.3..1.6 A, hydraulic end stops, and its closed-form inverse (requested force and rattle velocity to valve current). Seed 001 Fig. 4; coefficients from VEHICLE_DATA.md section 3."
+  description="Quasi-static CVSA semi-active damper: force map g(i, v) with rebound/compression asymmetry, valve current saturated to 0.3..1.6 A, hydraulic end stops, and its closed-form inverse (requested force and rattle velocity to valve current). The damper of Optimization of mechatronic systems: application to a modern car equipped with a semi-active suspension (its Fig. 4); the coefficients are a fit with the shape of production CVSA characteristics."
   author="suspension-fmu developers"
   version="0.1.0"
   license="MIT"

@@ -13,7 +13,7 @@
 //! - [`file`]: the JSON mechanism format (`docs/mechanism_format.md`) and its extension registry.
 //!
 //! # Coordinates
-//! Each body has 6 absolute coordinates like paper A, q_i = (x, y, z of the centre of mass, orientation),
+//! Each body has 6 absolute coordinates like the double A-arm paper ("Optimization Process for Ride Quality of a Nonlinear Suspension Model Based on Newton-Euler's Augmented Formulation"), q_i = (x, y, z of the centre of mass, orientation),
 //! but the orientation is *stored* as a unit quaternion (Euler parameters, renormalised after every step)
 //! and the velocity variables are the centre-of-mass velocity and the angular velocity ω, both in the
 //! global frame (Nikravesh's Newton-Euler form). Why: z-x-z Euler angles are singular at the identity,

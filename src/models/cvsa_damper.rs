@@ -1,4 +1,5 @@
-//! `CvsaDamper`: the quasi-static CVSA damper of seed 001 with its inverse, as an FMU.
+//! `CvsaDamper`: the CVSA damper of "Optimization of mechatronic systems: application to a modern car equipped with a semi-active suspension"
+//! with its inverse, as an FMU.
 //! Variables: `modelDescription/CvsaDamper.xml`.
 
 use crate::fmi::logger::Logger;

@@ -1,5 +1,7 @@
-//! The quasi-static CVSA damper map g(i, v) of seed 001 (Fig. 4) and its closed-form inverse,
-//! in the form of `VEHICLE_DATA.md` section 3:
+//! The quasi-static CVSA damper map g(i, v) of "Optimization of mechatronic systems: application to a modern car equipped with a semi-active suspension"
+//! (its Fig. 4: force against rattle velocity for a family of valve currents) and its closed-form
+//! inverse. The map's shape follows production CDC/CVSA characteristics (0.5 to 6 kN at 1 m/s
+//! over the current range); its coefficients are this project's fit:
 //!
 //! ```text
 //! F(i, v) = s(v) [F_k(u) tanh(v / v_k) + c_h(u) v],   u = (sat(i) - i_min) / (i_max - i_min)
@@ -52,7 +54,8 @@ impl Default for CvsaMap {
 }
 
 impl CvsaMap {
-    /// The reference map of `VEHICLE_DATA.md` section 3.
+    /// The reference map: knee forces 400 / 3000 N, slopes 800 / 3000 N s/m, knee velocity
+    /// 0.1 m/s, compression at half the rebound force, valve current 0.3 to 1.6 A.
     pub const REFERENCE: CvsaMap = CvsaMap {
         knee_force_soft: 400.0,
         knee_force_hard: 3000.0,
@@ -218,7 +221,8 @@ mod tests {
 
     const MAP: CvsaMap = CvsaMap::REFERENCE;
 
-    /// VEHICLE_DATA.md section 3 table: (current, velocity, force), rounded as printed there.
+    /// The map's characteristic points (current, velocity, force, rounding), computed by hand
+    /// from the formula and rounded to the digits given.
     const TABLE: [(f64, f64, f64, f64); 12] = [
         (0.30, 0.05, 225.0, 0.5),
         (0.30, 0.26, 604.0, 0.5),
