@@ -1,14 +1,17 @@
-"""Independent Exudyn reference for the DoubleWishbone FMU (double_a_arm.json, paper A).
+"""Independent Exudyn references built from the project's mechanism files.
+
+The double A-arm quarter car (``mechanisms/double_a_arm.json``, reference of the DoubleWishbone
+FMU) and the full car (``mechanisms/full_car.json``).
 
 Usage::
 
     from exudyn_reference import simulate, static_equilibrium, eigenvalues, make_road
     res = simulate("step", t_end=3.0)           # dict of numpy arrays, 1 ms grid
 """
-from .spec import load_spec, spec_path
+from .mechanism import load_mechanism, mechanism_path, Mechanism, MechanismError, PROJECT_ROOT
 from .road import (make_road, road_table, ROAD_CASES, StaticRoad, StepRoad, SineRoad,
                    IsoRoad, TabulatedRoad, HermiteRoad)
-from .model import Params, build_model, J5_AXES
+from .model import Params, build_model, MECHANISM_FILES
 from .runner import (simulate, static_equilibrium, eigenvalues, growth_rate, solve_static,
                      step_convergence, relative_rms_error, rms, REFERENCE_STEP,
                      OUTPUT_INTERVAL, OUTPUT_NAMES, REFERENCE_NEWTON, EXUDYN_DEFAULT_NEWTON)

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .road import make_road, road_table
-from .spec import PROJECT_ROOT
+from .mechanism import PROJECT_ROOT
 
 FMU_OUTPUTS = ["z1", "v1", "a1", "z_wheel", "spring_length", "spring_force",
                "tyre_force", "travel", "constraint_violation"]

@@ -1,33 +1,37 @@
-"""Exudyn model of paper A's double A-arm quarter car, built from ``double_a_arm.json``.
+"""Exudyn model of the double A-arm quarter car, built from ``mechanisms/double_a_arm.json``.
 
-Independent reference for the project's ``DoubleWishbone`` FMU. Everything is
-taken from the spec; nothing is shared with the Rust implementation.
+Independent reference for the project's ``DoubleWishbone`` FMU: the model is the project's
+mechanism file (``double_a_arm.json``, or ``double_a_arm_cylindrical.json`` for the joint at a of
+the paper "Optimization Process for Ride Quality of a Nonlinear Suspension Model Based on
+Newton-Euler's Augmented Formulation"), read by ``mechanism.py`` and built by ``build.py``;
+nothing is shared with the Rust implementation.
 
-Bodies (Exudyn ``ObjectRigidBody`` on ``NodeRigidBodyRxyz``, Tait-Bryan xyz
-angles as the spec asks; the reference point of every body is its CoG, so the
-inertia given is about the CoG in principal axes = global axes at design):
+Bodies (``ObjectRigidBody`` on ``NodeRigidBodyRxyz``, reference point = CoG, principal inertia
+axes = global axes at design), numbered in the file's order as in the paper:
 
-    1 chassis quarter, 2 upper arm, 3 knuckle + wheel, 4 lower arm
+    1 chassis_quarter, 2 upper_arm, 3 knuckle_wheel, 4 lower_arm
 
-Joints (``ObjectJointGeneric``/``ObjectJointSpherical`` via mbs.Create*, axes
-global at the design position):
+Joints (the file's order, axes global at the design position):
 
-    J1 ground-1 translational along z      constrainedAxes [1,1,0, 1,1,1]
+    J1 ground-1 prismatic along z          constrainedAxes [1,1,0, 1,1,1]
     J2 1-2 revolute about x at c           [1,1,1, 0,1,1]
     J3 2-3 spherical at b
     J4 3-4 spherical at d
     J5 4-1 at a:  'revolute'  (default)    [1,1,1, 0,1,1]
-                  'cylindrical' (paper)    [0,1,1, 0,1,1]  (unstable, see spec WARNINGS)
+                  'cylindrical' (paper)    [0,1,1, 0,1,1]  (statically unstable out of plane)
 
 Forces:
-    gravity (0, 0, -9.81) on all bodies
-    S1 (body 1) - S4 (body 4): ObjectConnectorSpringDamper, F_tension = Ks (L - L0) + Ns dL/dt
-    tyre: ObjectConnectorCartesianSpringDamper between the ground point A=(0, 0.8, 0)
-        and W on body 3, with a Python spring-force user function carrying the
-        prescribed road z_A(t), dz_A(t):
+    gravity (the file's vector) on all bodies
+    coil-over S1 (body 1) - S4 (body 4): F_tension = Ks (L - L0) + Ns dL/dt, the file's one
+        spring_damper element, plus its linear cvsa_damper on the same points when the file
+        has one (then Ns is that element's linear_damping and the spring's damping is 0)
+    tyre (vertical_contact): from the ground point A = (x_W, y_W, 0) to W on body 3, a Python
+        user function carrying the road z_A(t), dz_A(t):
             Fz_on_wheel = Kt (R0 - (z_W - z_A)) + Nt (dz_A - dz_W)     (bilateral)
         x, y force components are zero (vertical tyre only).
         With ``tyre_liftoff=True``: Fz = max(0, Fz).
+
+``Params`` overrides the file's masses, spring, tyre and gravity (the FMU's parameters).
 """
 from __future__ import annotations
 
@@ -36,43 +40,57 @@ from dataclasses import dataclass, field, asdict
 import numpy as np
 
 import exudyn as exu
-from exudyn.utilities import RigidBodyInertia  # noqa: F401  (re-exported helper)
 
-from .spec import load_spec
+from .build import build
+from .mechanism import load_mechanism
 
-R0_DEFAULT = 0.3281485
-L0_DEFAULT = 0.5419536576057864
-
-J5_AXES = {
-    "revolute": [1, 1, 1, 0, 1, 1],
-    "cylindrical": [0, 1, 1, 0, 1, 1],
+#: joint at a -> the project's mechanism file with that joint
+MECHANISM_FILES = {
+    "revolute": "double_a_arm.json",
+    "cylindrical": "double_a_arm_cylindrical.json",
 }
+#: paper body number -> body name in the mechanism file
+BODY_NAMES = {1: "chassis_quarter", 2: "upper_arm", 3: "knuckle_wheel", 4: "lower_arm"}
+JOINT_KEYS = ("J1", "J2", "J3", "J4", "J5")
+
+
+def coil_over(mech):
+    """(the spring_damper element, the linear cvsa_damper element or None) of the quarter car."""
+    springs = [f for f in mech.forces if f["type"] == "spring_damper"]
+    dampers = [f for f in mech.forces if f["type"] == "cvsa_damper"]
+    if len(springs) != 1 or len(dampers) > 1:
+        raise ValueError("the quarter car needs one spring_damper and at most one cvsa_damper")
+    return springs[0], (dampers[0] if dampers else None)
+
+
+def tyre_element(mech):
+    (tyre,) = [f for f in mech.forces if f["type"] == "vertical_contact"]
+    return tyre
 
 
 @dataclass
 class Params:
-    """Overridable model parameters (defaults from double_a_arm.json)."""
-    m1: float = 420.0
-    m2: float = 2.0
-    m3: float = 36.0
-    m4: float = 4.5
-    Ks: float = 72000.0
-    Ns: float = 5800.0
-    Kt: float = 250000.0
-    Nt: float = 150.0
-    L0: float = L0_DEFAULT
-    R0: float = R0_DEFAULT
-    g: float = 9.81
+    """Overridable model parameters (``from_mechanism``: the values of double_a_arm.json)."""
+    m1: float
+    m2: float
+    m3: float
+    m4: float
+    Ks: float
+    Ns: float
+    Kt: float
+    Nt: float
+    L0: float
+    R0: float
+    g: float
 
     @classmethod
-    def from_spec(cls, **overrides) -> "Params":
-        s = load_spec()
-        b = s["bodies"]
-        p = cls(m1=b["1"]["mass"], m2=b["2"]["mass"], m3=b["3"]["mass"], m4=b["4"]["mass"],
-                Ks=s["spring_damper"]["Ks"], Ns=s["spring_damper"]["Ns"],
-                Kt=s["tyre"]["Kt"], Nt=s["tyre"]["Nt"],
-                L0=s["spring_damper"]["free_length_L0"], R0=s["tyre"]["free_radius_R0"],
-                g=-s["gravity"][2])
+    def from_mechanism(cls, **overrides) -> "Params":
+        m = load_mechanism(MECHANISM_FILES["revolute"])
+        (s, d), t = coil_over(m), tyre_element(m)
+        p = cls(**{f"m{i}": m.body(n).mass for i, n in BODY_NAMES.items()},
+                Ks=s["stiffness"], Ns=s["damping"] + (d["linear_damping"] if d else 0.0),
+                L0=s["free_length"],
+                Kt=t["stiffness"], Nt=t["damping"], R0=t["free_radius"], g=-m.gravity[2])
         for k, v in overrides.items():
             if not hasattr(p, k):
                 raise KeyError(f"unknown parameter {k!r}")
@@ -81,6 +99,20 @@ class Params:
 
     def to_dict(self):
         return asdict(self)
+
+    def apply(self, mech):
+        """Copy of the mechanism with these parameters."""
+        m = mech.copy()
+        for i, n in BODY_NAMES.items():
+            m.body(n).mass = getattr(self, f"m{i}")
+        spring, damper = coil_over(m)
+        spring.update(stiffness=self.Ks, free_length=self.L0,
+                      damping=0.0 if damper else self.Ns)
+        if damper:
+            damper["linear_damping"] = self.Ns
+        tyre_element(m).update(stiffness=self.Kt, damping=self.Nt, free_radius=self.R0)
+        m.gravity = np.array([0.0, 0.0, -self.g])
+        return m
 
 
 @dataclass
@@ -96,20 +128,13 @@ class QuarterCarModel:
     com: dict                     # body CoGs
     bodies: dict                  # 'ground', 1..4 -> ObjectIndex
     nodes: dict                   # 1..4 -> NodeIndex
-    joints: dict                  # name -> ObjectIndex
-    joint_free: dict              # name -> list of free local axes (0..5)
-    spring: object
+    joints: dict                  # J1..J5 -> ObjectIndex
+    joint_free: dict              # J1..J5 -> list of free local axes (0..5)
+    spring: object                # the coil spring connector (with the damping if no damper)
+    damper: object                # the linear damper connector on S1-S4, or None
     tyre: object
     road_fn: list = field(default_factory=list)
     sensors: dict = field(default_factory=dict)
-
-
-def _tyre_force(p: Params, zW, vW, zA, vA, liftoff: bool):
-    """Vertical tyre force on the wheel (push-up positive)."""
-    Fz = p.Kt * (p.R0 - (zW - zA)) + p.Nt * (vA - vW)
-    if liftoff:
-        Fz = np.maximum(0.0, Fz)
-    return Fz
 
 
 def build_model(params: Params | None = None, road=None, joint_a: str = "revolute",
@@ -122,83 +147,31 @@ def build_model(params: Params | None = None, road=None, joint_a: str = "revolut
     """
     from .road import StaticRoad
 
-    spec = load_spec()
-    p = params if params is not None else Params.from_spec()
+    if joint_a not in MECHANISM_FILES:
+        raise ValueError(f"joint_a must be one of {list(MECHANISM_FILES)}")
+    p = params if params is not None else Params.from_mechanism()
     road = road if road is not None else StaticRoad()
-    if joint_a not in J5_AXES:
-        raise ValueError(f"joint_a must be one of {list(J5_AXES)}")
+    mech = p.apply(load_mechanism(MECHANISM_FILES[joint_a]))
+    spring, damper = coil_over(mech)
+    tyre = tyre_element(mech)
+    tyre["unilateral"] = bool(tyre_liftoff)
+    built = build(mech, roads={tyre["name"]: road.scalar})
+    mbs = built.mbs
 
-    hp = {k: np.array(v, float) for k, v in spec["hardpoints_design"].items()}
-    bs = spec["bodies"]
-    com = {i: np.array(bs[str(i)]["com"], float) for i in (1, 2, 3, 4)}
-    inert = {i: np.array(bs[str(i)]["inertia"], float) for i in (1, 2, 3, 4)}
-    mass = {1: p.m1, 2: p.m2, 3: p.m3, 4: p.m4}
-    gravity = [0.0, 0.0, -p.g]
-
-    SC = exu.SystemContainer()
-    mbs = SC.AddSystem()
-    ground = mbs.CreateGround(referencePosition=[0.0, 0.0, 0.0])
-
-    bodies = {"ground": ground}
-    nodes = {}
-    for i in (1, 2, 3, 4):
-        inertia = RigidBodyInertia(mass=mass[i], inertiaTensor=np.diag(inert[i]),
-                                   com=np.zeros(3))
-        oB = mbs.CreateRigidBody(name=f"body{i}", referencePosition=com[i],
-                                 referenceRotationMatrix=np.eye(3), inertia=inertia,
-                                 gravity=gravity, nodeType=exu.NodeType.RotationRxyz,
-                                 create2D=False)
-        bodies[i] = oB
-        nodes[i] = mbs.GetObject(oB)["nodeNumber"]
-
-    joints, free = {}, {}
-    ax1 = [1, 1, 0, 1, 1, 1]
-    joints["J1"] = mbs.CreateGenericJoint(name="J1_translational", itemNumbers=[ground, bodies[1]],
-                                          position=com[1], constrainedAxes=ax1, show=False)
-    free["J1"] = [i for i, c in enumerate(ax1) if not c]
-    ax2 = [1, 1, 1, 0, 1, 1]
-    joints["J2"] = mbs.CreateGenericJoint(name="J2_revolute_c", itemNumbers=[bodies[1], bodies[2]],
-                                          position=hp["c"], constrainedAxes=ax2, show=False)
-    free["J2"] = [i for i, c in enumerate(ax2) if not c]
-    joints["J3"] = mbs.CreateSphericalJoint(name="J3_spherical_b", itemNumbers=[bodies[2], bodies[3]],
-                                            position=hp["b"], show=False)
-    free["J3"] = [3, 4, 5]
-    joints["J4"] = mbs.CreateSphericalJoint(name="J4_spherical_d", itemNumbers=[bodies[3], bodies[4]],
-                                            position=hp["d"], show=False)
-    free["J4"] = [3, 4, 5]
-    ax5 = J5_AXES[joint_a]
-    joints["J5"] = mbs.CreateGenericJoint(name=f"J5_{joint_a}_a", itemNumbers=[bodies[4], bodies[1]],
-                                          position=hp["a"], constrainedAxes=ax5, show=False)
-    free["J5"] = [i for i, c in enumerate(ax5) if not c]
-
-    spring = mbs.CreateSpringDamper(name="S1S4", itemNumbers=[bodies[1], bodies[4]],
-                                    localPosition0=hp["S1"] - com[1],
-                                    localPosition1=hp["S4"] - com[4],
-                                    referenceLength=p.L0, stiffness=p.Ks, damping=p.Ns,
-                                    show=False)
-
-    Kt, Nt, R0 = p.Kt, p.Nt, p.R0
-    road_fn = [road.scalar]   # mutable holder: solve_static freezes the road
-
-    def UFtyre(mbs_, t, itemNumber, u, v, k, d, offset):
-        # u = p_W - p_A (A = road point at z=0 on ground), v = d/dt u.
-        # Exudyn's Cartesian spring-damper force f is "tension positive": it acts
-        # with -f on marker 1 (the wheel). Fz_on_wheel = -f_z.
-        zA, vA = road_fn[0](t)
-        Fz = Kt * (R0 - (u[2] - zA)) + Nt * (vA - v[2])
-        if tyre_liftoff and Fz < 0.0:
-            Fz = 0.0
-        return [0.0, 0.0, -Fz]
-
-    tyre = mbs.CreateCartesianSpringDamper(name="tyre", itemNumbers=[ground, bodies[3]],
-                                           localPosition0=hp["A"], localPosition1=hp["W"] - com[3],
-                                           stiffness=[0.0, 0.0, Kt], damping=[0.0, 0.0, Nt],
-                                           springForceUserFunction=UFtyre, show=False)
-
-    model = QuarterCarModel(SC=SC, mbs=mbs, params=p, joint_a=joint_a, tyre_liftoff=tyre_liftoff,
-                            road=road, hp=hp, com=com, bodies=bodies, nodes=nodes,
-                            joints=joints, joint_free=free, spring=spring, tyre=tyre,
-                            road_fn=road_fn)
+    hp = dict(mech.points)
+    hp["A"] = np.array([hp["W"][0], hp["W"][1], 0.0])
+    com = {i: mech.body(n).position for i, n in BODY_NAMES.items()}
+    bodies = {"ground": built.ground, **{i: built.bodies[n] for i, n in BODY_NAMES.items()}}
+    nodes = {i: built.nodes[n] for i, n in BODY_NAMES.items()}
+    names = [j["name"] for j in mech.joints]
+    joints = {k: built.joints[n] for k, n in zip(JOINT_KEYS, names)}
+    free = {k: built.joint_free[n] for k, n in zip(JOINT_KEYS, names)}
+    model = QuarterCarModel(SC=built.sc, mbs=mbs, params=p, joint_a=joint_a,
+                            tyre_liftoff=tyre_liftoff, road=road, hp=hp, com=com, bodies=bodies,
+                            nodes=nodes, joints=joints, joint_free=free,
+                            spring=built.forces[spring["name"]],
+                            damper=built.forces[damper["name"]] if damper else None,
+                            tyre=built.forces[tyre["name"]], road_fn=built.road_fn[tyre["name"]])
 
     if add_sensors:
         S = model.sensors
@@ -213,10 +186,12 @@ def build_model(params: Params | None = None, road=None, joint_a: str = "revolut
                                            outputVariableType=ot.Position, **kw))
         S["vW"] = mbs.AddSensor(SensorBody(bodyNumber=bodies[3], localPosition=hp["W"] - com[3],
                                            outputVariableType=ot.Velocity, **kw))
-        S["L"] = mbs.AddSensor(SensorObject(objectNumber=spring, outputVariableType=ot.Distance, **kw))
+        S["L"] = mbs.AddSensor(SensorObject(objectNumber=model.spring, outputVariableType=ot.Distance, **kw))
         # Exudyn's spring-damper Force output is the 3D vector f_SD * (p1-p0)/L
-        S["Fs"] = mbs.AddSensor(SensorObject(objectNumber=spring, outputVariableType=ot.Force, **kw))
-        S["dS"] = mbs.AddSensor(SensorObject(objectNumber=spring, outputVariableType=ot.Displacement, **kw))
+        S["Fs"] = mbs.AddSensor(SensorObject(objectNumber=model.spring, outputVariableType=ot.Force, **kw))
+        S["dS"] = mbs.AddSensor(SensorObject(objectNumber=model.spring, outputVariableType=ot.Displacement, **kw))
+        if model.damper is not None:
+            S["Fd"] = mbs.AddSensor(SensorObject(objectNumber=model.damper, outputVariableType=ot.Force, **kw))
         for name, oj in joints.items():
             otd = ot.Displacement if name in ("J3", "J4") else ot.DisplacementLocal
             S[f"{name}_disp"] = mbs.AddSensor(SensorObject(objectNumber=oj,

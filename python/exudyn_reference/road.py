@@ -1,16 +1,22 @@
-"""Road inputs of ``double_a_arm.json`` (``road_inputs``) as time functions.
+"""Road inputs of the quarter-car comparisons (``ROAD_CASES``) as time functions.
+
+* ``static``: z = 0
+* ``step``: 5 cm half-cosine step, z = 0.05 (1 - cos(pi (t - 0.5) / 0.05)) / 2 for
+  0.5 <= t < 0.55, 0 before, 0.05 after (the road of ``mechanisms/double_a_arm.json``)
+* ``sine_1Hz``, ``sine_10Hz``: z = 0.02 sin(2 pi f t) for t >= 0 (zero height, nonzero rate at 0)
+* ``iso_C``: ISO 8608 class C at 20 m/s, below
 
 Every road is a callable object ``road(t) -> (z, dz)`` that works on scalars and
 numpy arrays; ``dz`` is the analytic time derivative (not a finite difference).
 
-ISO 8608 (VEHICLE_DATA.md section 6, recipe 1, harmonic superposition):
+ISO 8608 by harmonic superposition:
 
     z(x) = sum_k sqrt(2 Gd(n_k) dn) cos(2 pi n_k x + phi_k),  x = v t
     Gd(n) = Gd(n0) (n/n0)^-w,  n_k = k dn,  dn = 1/L_road,  n_k in [0.011, 2.83]
     phi_k ~ U(0, 2 pi) from numpy.random.default_rng(8608), drawn in order of
     increasing k for the in-band n_k only, via ``rng.uniform(0, 2 pi, N)``.
 
-Choices left open by the spec and fixed here (documented so the FMU side can
+Choices fixed here (documented so the FMU side can
 reproduce the signal if it wants to; the tests pass the signal as an FMU input
 so they do not depend on it):
 
@@ -18,9 +24,9 @@ so they do not depend on it):
   5 s run sees the first 5 s of the same 12 s road.
 * half-cosine fade-in  s(t) = (1 - cos(pi t / T_f)) / 2  for t < T_f = 1 s,
   multiplied onto the road: z(t) = s(t) z_raw(t), dz = s dz_raw + ds z_raw.
-* the resulting class C, 20 m/s signal over 12 s has RMS 1.515 cm (spec: 1.52 cm),
-  max +4.27 cm, min -4.58 cm (spec text: +3.42 / -4.74 cm; the spec does not
-  pin down the phase-drawing details that decide the extremes).
+* the resulting class C, 20 m/s signal over 12 s has RMS 1.515 cm (expected for
+  class C: 1.52 cm), max +4.27 cm, min -4.58 cm (the extremes depend on how the phases are
+  drawn; the published recipe does not fix that).
 """
 from __future__ import annotations
 

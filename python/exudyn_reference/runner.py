@@ -90,7 +90,7 @@ class StaticResult:
 
 def static_equilibrium(params: Params | None = None, joint_a: str = "revolute") -> StaticResult:
     """Static solution on a flat road (for the hand_calc checks)."""
-    p = params if params is not None else Params.from_spec()
+    p = params if params is not None else Params.from_mechanism()
     model = build_model(p, None, joint_a=joint_a, add_sensors=False)
     solve_static(model)
     mbs = model.mbs
@@ -119,7 +119,7 @@ def eigenvalues(params: Params | None = None, joint_a: str = "revolute",
     of the constraint Jacobian; it leaves out the geometric stiffness of the
     preloaded joints, d(Phi_q^T lambda)/dq at fixed lambda. With the 6.4 kN
     spring and 4.5 kN tyre preload this shifts the modes (heave 1.258 Hz
-    instead of 1.247 Hz). The spec's WARNINGS quote these numbers.
+    instead of 1.247 Hz). The figures quoted with the model's specification are these.
 
     ``method='full'``: the same projection, with d(Phi_q^T lambda)/dq added to
     the stiffness (central differences of Exudyn's own constraint Jacobian).
@@ -129,7 +129,7 @@ def eigenvalues(params: Params | None = None, joint_a: str = "revolute",
     """
     from scipy.linalg import eigh, svd
 
-    p = params if params is not None else Params.from_spec()
+    p = params if params is not None else Params.from_mechanism()
     model = build_model(p, None, joint_a=joint_a, add_sensors=False)
     solve_static(model)
     ss = _settings(1.0, 1.0, 1.0, static=True)
@@ -221,8 +221,8 @@ def simulate(road="step", t_end: float = 3.0, h: float = REFERENCE_STEP,
     """
     road = _road_of(road)
     if isinstance(params, dict):
-        params = Params.from_spec(**params)
-    p = params if params is not None else Params.from_spec()
+        params = Params.from_mechanism(**params)
+    p = params if params is not None else Params.from_mechanism()
     ratio = out_dt / h
     if abs(ratio - round(ratio)) > 1e-9:
         raise ValueError("out_dt must be an integer multiple of h")
@@ -280,6 +280,8 @@ def collect(model, t_end, out_dt):
     out["spring_length"] = get("L", 1)
     # scalar tension = F_vec . (p_S4 - p_S1) / L  (tension positive)
     Fvec = np.stack([get("Fs", i) for i in (1, 2, 3)])
+    if "Fd" in S:      # the damper's force on the same line: the coil-over's total tension
+        Fvec = Fvec + np.stack([get("Fd", i) for i in (1, 2, 3)])
     dvec = np.stack([get("dS", i) for i in (1, 2, 3)])
     out["spring_force"] = np.sum(Fvec * dvec, axis=0) / out["spring_length"]
     Fz = p.Kt * (p.R0 - (out["z_wheel"] - out["z_road"])) + p.Nt * (out["dz_road"] - vW)

@@ -2,8 +2,9 @@
 
 Two groups of tests:
 
-* ``test_exudyn_*``: checks of the Exudyn model on its own against
-  ``double_a_arm.json`` (hand_calc, WARNINGS). They need no FMU.
+* ``test_exudyn_*``: checks of the Exudyn model (built from ``mechanisms/double_a_arm.json``) on
+  its own against the analytic figures below (static balance, the planar linearisation) and the
+  known behaviour of the paper's cylindrical joint. They need no FMU.
 * ``test_fmu_*``: run ``fmu/DoubleWishbone.fmu`` through ``fmpy.simulate_fmu``
   (inputs z_road, dz_road as a structured array, 1 ms output and communication
   interval) and the Exudyn model on the same road. They FAIL (do not skip)
@@ -64,8 +65,15 @@ TOL_OTHER = 1e-2     # z1, z_wheel, spring_force
 TOL_CONSTRAINT = 1e-8
 COMPARED = ("a1", "tyre_force", "z1", "z_wheel", "spring_force")
 
-SPEC = er.load_spec()
-HC = SPEC["hand_calc"]
+# Analytic figures of the quarter car, from a hand calculation independent of Exudyn and of the
+# Rust engine (the model's specification): static balance, and the exact Hessian of the potential
+# in the two planar coordinates (chassis heave z1, lower-arm angle) with the mass matrix of the
+# linkage in those coordinates.
+TOTAL_MASS = 462.5                           # kg: 420 + 2 + 36 + 4.5
+STATIC_TYRE_LOAD = 4537.125                  # N: total mass x 9.81
+DESIGN_SPRING_LENGTH = 0.45276925690687087   # m: |S1 - S4| = sqrt(0.05^2 + 0.45^2)
+SPRING_PRELOAD = 6421.276850321922           # N compression: Ks (L0 - L_design)
+UNDAMPED_FREQUENCIES_HZ = (1.247005223295297, 13.76552578304789)   # heave, wheel hop
 
 
 # ===========================================================================
@@ -76,19 +84,19 @@ def test_exudyn_static_loads_at_design():
     s = er.static_equilibrium()
     print(f"\nstatic: spring {s.spring_force:.6f} N (tension +), tyre {s.tyre_force:.6f} N, "
           f"max |q - q_design| {s.max_displacement:.3e}")
-    assert s.spring_force == pytest.approx(-HC["spring_preload"], rel=1e-9)
+    assert s.spring_force == pytest.approx(-SPRING_PRELOAD, rel=1e-9)
     assert s.spring_force == pytest.approx(-6421.28, abs=0.01)
-    assert s.tyre_force == pytest.approx(HC["static_tyre_load"], rel=1e-9)
+    assert s.tyre_force == pytest.approx(STATIC_TYRE_LOAD, rel=1e-9)
     assert s.tyre_force == pytest.approx(4537.125, abs=1e-6)
     # the design position is the static equilibrium: the static solver barely moves
     assert s.max_displacement < 1e-8
-    assert s.spring_length == pytest.approx(SPEC["spring_damper"]["design_length"], abs=1e-9)
+    assert s.spring_length == pytest.approx(DESIGN_SPRING_LENGTH, abs=1e-9)
     assert s.z_wheel == pytest.approx(0.31, abs=1e-9)
 
 
 def test_exudyn_static_run_does_not_drift():
     r = er.simulate("static", 2.0)
-    p = er.Params.from_spec()
+    p = er.Params.from_mechanism()
     print(f"\nstatic run: max|z1-0.6| {np.abs(r['z1'] - 0.6).max():.2e} m, max|a1| "
           f"{np.abs(r['a1']).max():.2e} m/s2, tyre force range "
           f"{np.ptp(r['tyre_force']):.2e} N, max constraint violation "
@@ -96,19 +104,21 @@ def test_exudyn_static_run_does_not_drift():
     assert np.abs(r["z1"] - 0.6).max() < 1e-9
     assert np.abs(r["z_wheel"] - 0.31).max() < 1e-9
     assert np.abs(r["a1"]).max() < 1e-6
-    assert np.abs(r["tyre_force"] - HC["static_tyre_load"]).max() < 1e-3
-    assert np.abs(r["spring_force"] + HC["spring_preload"]).max() < 1e-3
+    assert np.abs(r["tyre_force"] - STATIC_TYRE_LOAD).max() < 1e-3
+    assert np.abs(r["spring_force"] + SPRING_PRELOAD).max() < 1e-3
     assert r["constraint_violation"].max() < 1e-12
-    assert p.m1 + p.m2 + p.m3 + p.m4 == pytest.approx(HC["total_mass"])
+    assert p.m1 + p.m2 + p.m3 + p.m4 == pytest.approx(TOTAL_MASS)
 
 
 def test_exudyn_natural_frequencies():
     """Constrained linearisation at the static equilibrium.
 
     ``method='full'`` (ComputeODE2Eigenvalues' null-space projection plus the
-    geometric stiffness of the preloaded joints) must reproduce hand_calc.
+    geometric stiffness of the preloaded joints) must reproduce the analytic
+    frequencies UNDAMPED_FREQUENCIES_HZ.
     Plain ``mbs.ComputeODE2Eigenvalues`` leaves the joint geometric stiffness
-    out. It gives the spec's WARNINGS numbers (42.7, 62.5, 7497 s^-2), so its
+    out. It gives the figures quoted with the model's specification (42.7,
+    62.5, 7497 s^-2, from another Exudyn model), so its
     heave mode is 0.9 % high (1.258 Hz).
     """
     full = er.eigenvalues(method="full")
@@ -117,22 +127,22 @@ def test_exudyn_natural_frequencies():
     f_raw = np.sqrt(np.abs(raw)) / (2 * np.pi)
     print(f"\nfull linearisation  omega^2 {full}  f [Hz] {f_full}")
     print(f"ComputeODE2Eigenvalues omega^2 {raw}  f [Hz] {f_raw}")
-    fn = HC["undamped_fn_Hz"]
+    fn = UNDAMPED_FREQUENCIES_HZ
     assert len(full) == 3 and np.all(full > 0)
     # planar modes: heave and wheel hop, plus the knuckle spin mode (out of plane)
     assert f_full[0] == pytest.approx(fn[0], rel=1e-6)
     assert f_full[0] == pytest.approx(1.247, abs=5e-4)
     assert f_full[2] == pytest.approx(fn[1], rel=1e-6)
     assert f_full[2] == pytest.approx(13.77, abs=5e-3)
-    # raw Exudyn eigen solver: reproduces the spec's WARNINGS values
+    # raw Exudyn eigen solver: reproduces the figures quoted with the specification
     assert raw == pytest.approx([42.7, 62.5, 7497.0], rel=2e-3)
     assert abs(f_raw[1] / fn[0] - 1) < 0.01 and abs(f_raw[2] / fn[1] - 1) < 0.01
 
 
 def test_exudyn_cylindrical_joint_is_unstable():
-    """Spec WARNING: with the paper's cylindrical joint at a the corner is
-    statically unstable. ComputeODE2Eigenvalues gives omega^2 = -532.65 (as the
-    spec says). The full linearisation gives -398.3, and the time-domain growth
+    """Known instability: with the paper's cylindrical joint at a the corner is
+    statically unstable. ComputeODE2Eigenvalues gives omega^2 = -532.65 (the
+    figure quoted with the specification). The full linearisation gives -398.3, and the time-domain growth
     rate of a 1e-9 rad/s perturbation agrees with the full value
     (sigma^2 = 397.8 s^-2), so -398 is the physical value. Both are unstable."""
     raw = er.eigenvalues(joint_a="cylindrical", method="exudyn")
@@ -153,7 +163,8 @@ def test_exudyn_cylindrical_joint_is_unstable():
 
 def test_exudyn_revolute_and_cylindrical_planar_runs_identical():
     """A planar run of the cylindrical variant stays exactly planar and equals
-    the revolute variant (spec: max |dz1| 8e-11 m on the step case)."""
+    the revolute variant (quoted with the specification: max |dz1| 8e-11 m on the
+    step case)."""
     rr = er.simulate("step", 2.0, h=1e-3, joint_a="revolute")
     rc = er.simulate("step", 2.0, h=1e-3, joint_a="cylindrical")
     dz1 = np.abs(rr["z1"] - rc["z1"]).max()
@@ -180,18 +191,18 @@ def test_exudyn_constraints_and_sign_conventions():
     """Step case: constraints hold, spring force is tension-positive, tyre
     force balances the weight at the end of the run, z1 rises by the step."""
     r = er.simulate("step", 3.0)
-    p = er.Params.from_spec()
+    p = er.Params.from_mechanism()
     assert r["constraint_violation"].max() < 1e-10
     assert np.all(r["spring_force"] < 0)          # the spring stays in compression
     Fs = p.Ks * (r["spring_length"] - p.L0)       # elastic part
     assert np.abs(Fs[0] - r["spring_force"][0]) < 1e-6
-    assert r["tyre_force"][-1] == pytest.approx(HC["static_tyre_load"], rel=2e-3)
+    assert r["tyre_force"][-1] == pytest.approx(STATIC_TYRE_LOAD, rel=2e-3)
     assert r["z1"][-1] - 0.6 == pytest.approx(0.05, rel=5e-3)   # still settling at 3 s
     assert r["z_wheel"][-1] - 0.31 == pytest.approx(0.05, rel=2e-3)
 
 
 def test_exudyn_sine_10Hz_tyre_goes_negative():
-    """Spec WARNING tyre_liftoff: the bilateral tyre on the 10 Hz, 2 cm sine
+    """Tyre lift-off: the bilateral tyre on the 10 Hz, 2 cm sine
     reaches about -582 N. The unilateral variant clips at 0."""
     r = er.simulate("sine_10Hz", 1.0)
     print(f"\nsine_10Hz bilateral min tyre force {r['tyre_force'].min():.1f} N")
@@ -226,7 +237,7 @@ def test_exudyn_road_inputs():
 
 @lru_cache(maxsize=None)
 def _static_values(overrides_items):
-    p = er.Params.from_spec(**dict(overrides_items))
+    p = er.Params.from_mechanism(**dict(overrides_items))
     s = er.static_equilibrium(p)
     return {"a1": 0.0, "tyre_force": (p.m1 + p.m2 + p.m3 + p.m4) * p.g, "z1": s.z1,
             "z_wheel": s.z_wheel, "spring_force": s.spring_force,
