@@ -74,7 +74,7 @@ def bench_exudyn(t_end, h, repeat, hermite=False, newton=er.EXUDYN_DEFAULT_NEWTO
         t0 = time.perf_counter()
         road = er.make_road("iso_C")
         if hermite:
-            road = er.HermiteRoad(road, t_end, 1e-3)
+            road = er.HermiteRoad.sampled(road, t_end, 1e-3)
         # Output every 1 ms, or every step when the step is longer.
         res = er.simulate(road, t_end, h, out_dt=max(h, 1e-3), newton=newton)
         total.append(time.perf_counter() - t0)

@@ -15,6 +15,6 @@ from .model import Params, build_model, MECHANISM_FILES
 from .runner import (simulate, static_equilibrium, eigenvalues, growth_rate, solve_static,
                      step_convergence, relative_rms_error, rms, REFERENCE_STEP,
                      OUTPUT_INTERVAL, OUTPUT_NAMES, REFERENCE_NEWTON, EXUDYN_DEFAULT_NEWTON)
-from . import runner
+from . import runner, full_car
 from .fmu import run_fmu, default_fmu_path, FMU_OUTPUTS
 __all__ = [n for n in dir() if not n.startswith("_")]

@@ -224,33 +224,47 @@ class TabulatedRoad(_Road):
 
 
 class HermiteRoad(_Road):
-    """Cubic Hermite interpolation of (z, dz) samples of another road.
+    """Cubic Hermite interpolation of (z, dz) samples on a uniform time grid.
 
-    Cheap scalar evaluation for the Exudyn user function (the analytic ISO
-    road costs 677 cosines per call). Samples every ``dt`` seconds; with
-    dt = 1 ms the ISO class C road is reproduced to ~1e-8 m, far below the
-    comparison tolerance. Used by the speed benchmark. The tests use the
-    analytic road.
+    Cheap scalar evaluation for the Exudyn user functions (the analytic ISO
+    road costs 677 cosines per call). ``HermiteRoad(t, z, dz)`` interpolates a
+    table (the full car's road inputs); ``HermiteRoad.sampled(road, t_end, dt)``
+    samples another road every ``dt`` seconds: with dt = 1 ms the ISO class C
+    road is reproduced to ~1e-8 m, far below the comparison tolerance (the
+    quarter-car speed benchmark). Before the first sample the road holds it;
+    after the last interval the last interval's cubic is continued.
     """
 
-    def __init__(self, road, t_end, dt=1e-3):
-        n = int(round(t_end / dt))
-        self.t0 = 0.0
+    def __init__(self, t, z, dz, name="table"):
+        t = np.asarray(t, float)
+        if t.ndim != 1 or t.size < 2:
+            raise ValueError("a road table needs at least two samples")
+        dt = (t[-1] - t[0]) / (t.size - 1)
+        if not dt > 0 or np.abs(np.diff(t) - dt).max() > 1e-9 * max(1.0, abs(t[-1])):
+            raise ValueError("road table times must be uniformly spaced and increasing")
+        self.t0 = float(t[0])
         self.dt = float(dt)
-        tt = np.arange(n + 2) * dt
-        z, dz = road(tt)
         self.z = np.asarray(z, float)
         self.dz = np.asarray(dz, float)
+        if self.z.shape != t.shape or self.dz.shape != t.shape:
+            raise ValueError("road table: time, z and dz must have the same length")
         self._zl = self.z.tolist()
         self._dzl = self.dz.tolist()
-        self._n = n + 1
-        self.name = getattr(road, "name", "road") + "_hermite"
+        self._n = t.size - 1
+        self.name = name
+
+    @classmethod
+    def sampled(cls, road, t_end, dt=1e-3):
+        n = int(round(t_end / dt))
+        tt = np.arange(n + 2) * dt
+        z, dz = road(tt)
+        return cls(tt, z, dz, name=getattr(road, "name", "road") + "_hermite")
 
     def scalar(self, t):
         h = self.dt
-        x = t / h
+        x = (t - self.t0) / h
         k = int(x)
-        if k < 0:
+        if x < 0.0:
             return self._zl[0], self._dzl[0]
         if k >= self._n:
             k = self._n - 1

@@ -8,6 +8,7 @@ import numpy as np
 
 import exudyn as exu
 
+from .linearise import constrained_modes
 from .model import Params, build_model
 from .road import make_road
 
@@ -31,7 +32,7 @@ OUTPUT_NAMES = ("z1", "v1", "a1", "z_wheel", "spring_length", "spring_force",
                 "tyre_force", "travel", "constraint_violation")
 
 
-def _settings(t_end: float, h: float, out_dt: float, rho: float = SPECTRAL_RADIUS,
+def solver_settings(t_end: float, h: float, out_dt: float, rho: float = SPECTRAL_RADIUS,
               static: bool = False, newton: tuple = REFERENCE_NEWTON):
     ss = exu.SimulationSettings()
     ss.timeIntegration.endTime = t_end
@@ -68,7 +69,7 @@ def solve_static(model, t_road: float = 0.0):
     zA, _ = orig(t_road)
     model.road_fn[0] = lambda t: (zA, 0.0)
     try:
-        ss = _settings(1.0, 1.0, 1.0, static=True)
+        ss = solver_settings(1.0, 1.0, 1.0, static=True)
         ok = mbs.SolveStatic(ss, updateInitialValues=True)
     finally:
         model.road_fn[0] = orig
@@ -123,16 +124,14 @@ def eigenvalues(params: Params | None = None, joint_a: str = "revolute",
 
     ``method='full'``: the same projection, with d(Phi_q^T lambda)/dq added to
     the stiffness (central differences of Exudyn's own constraint Jacobian).
-    This is the complete linearisation. For the planar modes it reproduces
-    hand_calc (the exact Hessian of the potential in the two planar
-    coordinates) to 1e-8.
+    This is the complete linearisation (``linearise.constrained_modes``). For the
+    planar modes it reproduces the analytic frequencies (the exact Hessian of the
+    potential in the two planar coordinates) to 1e-8.
     """
-    from scipy.linalg import eigh, svd
-
     p = params if params is not None else Params.from_mechanism()
     model = build_model(p, None, joint_a=joint_a, add_sensors=False)
     solve_static(model)
-    ss = _settings(1.0, 1.0, 1.0, static=True)
+    ss = solver_settings(1.0, 1.0, 1.0, static=True)
     mbs = model.mbs
     if method == "exudyn":
         ev, _ = mbs.ComputeODE2Eigenvalues(ss, useAbsoluteValues=False,
@@ -140,46 +139,7 @@ def eigenvalues(params: Params | None = None, joint_a: str = "revolute",
         return np.sort(np.real(np.asarray(ev)))
     if method != "full":
         raise ValueError("method must be 'exudyn' or 'full'")
-
-    sd = mbs.systemData
-    cfg = exu.ConfigurationType.Initial
-    q0 = np.array(sd.GetODE2Coordinates(cfg))
-    lam = np.array(sd.GetAECoordinates(cfg))
-
-    def matrices(q):
-        sd.SetODE2Coordinates(list(q), cfg)
-        S = exu.MainSolverStatic()
-        S.InitializeSolver(mbs, ss)
-        n = S.GetODE2size()
-        S.ComputeMassMatrix(mbs)
-        M = np.array(S.GetSystemMassMatrix())
-        S.ComputeJacobianODE2RHS(mbs, scalarFactor_ODE2=-1, scalarFactor_ODE2_t=0,
-                                 scalarFactor_ODE1=0)
-        S.ComputeJacobianAE(mbs, scalarFactor_ODE2=1.0, scalarFactor_ODE2_t=0.0,
-                            scalarFactor_ODE1=0.0, velocityLevel=False)
-        J = np.array(S.GetSystemJacobian())
-        S.FinalizeSolver(mbs, ss)
-        return M, J[:n, :n], J[:n, n:]   # M, K, Phi_q^T
-
-    try:
-        M, K, CT = matrices(q0)
-        n = q0.size
-        dq = 1e-7
-        Kg = np.zeros((n, n))
-        for i in range(n):
-            e = np.zeros(n)
-            e[i] = dq
-            Kg[:, i] = (matrices(q0 + e)[2] @ lam - matrices(q0 - e)[2] @ lam) / (2 * dq)
-    finally:
-        sd.SetODE2Coordinates(list(q0), cfg)
-    # Exudyn's sign convention for lambda: reaction force on the ODE2 equations
-    # is -Phi_q^T lambda, so its stiffness contribution is -d(Phi_q^T lambda)/dq
-    Kfull = K - Kg
-    Kfull = 0.5 * (Kfull + Kfull.T)
-    U, D, _ = svd(CT)
-    N = U[:, int((np.abs(D) > 1e-12).sum()):].T
-    w2 = eigh(N @ Kfull @ N.T, N @ M @ N.T, eigvals_only=True)
-    return np.sort(w2)
+    return constrained_modes(mbs, ss)[0]
 
 
 def growth_rate(joint_a: str = "cylindrical", t_end: float = 1.2, h: float = 1e-3,
@@ -241,7 +201,7 @@ def simulate(road="step", t_end: float = 3.0, h: float = REFERENCE_STEP,
         v[mbs.GetNodeODE2Index(model.nodes[3]) + 5] += spin_perturbation
         sd.SetODE2Coordinates_t(list(v), cfg)
 
-    ss = _settings(t_end, h, out_dt, rho, newton=newton)
+    ss = solver_settings(t_end, h, out_dt, rho, newton=newton)
     t0 = _time.perf_counter()
     ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
     wall = _time.perf_counter() - t0
