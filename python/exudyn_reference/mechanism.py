@@ -75,6 +75,16 @@ def _check_keys(path: str, entry: dict, allowed: set):
             _fail(f"{path}.{k}", "unknown key")
 
 
+def _typed(path: str, entry: dict, table: dict, what: str, common: set) -> str:
+    """The entry's type, checked against ``table`` (type -> its own keys), and its keys."""
+    kind = entry.get("type")
+    if kind not in table:
+        _fail(f"{path}.type", f"{what} type {kind!r} is not supported by the Exudyn reference "
+                              f"(supported: {sorted(table)})")
+    _check_keys(path, entry, common | table[kind])
+    return kind
+
+
 def _vec3(path: str, v) -> np.ndarray:
     a = np.asarray(v, dtype=float)
     if a.shape != (3,) or not np.all(np.isfinite(a)):
@@ -214,11 +224,7 @@ def parse_mechanism(raw: dict) -> Mechanism:
     joints = []
     for i, j in enumerate(raw.get("joints", [])):
         path = f"joints[{i}]"
-        kind = j.get("type")
-        if kind not in JOINT_KEYS:
-            _fail(f"{path}.type", f"joint type {kind!r} is not supported by the Exudyn reference "
-                                  f"(supported: {sorted(JOINT_KEYS)})")
-        _check_keys(path, j, {"type", "name", "body1", "body2"} | JOINT_KEYS[kind])
+        kind = _typed(path, j, JOINT_KEYS, "joint", {"type", "name", "body1", "body2"})
         unique(f"{path}.name", j.get("name"))
         e = {"type": kind, "name": j["name"], "body1": body_ref(f"{path}.body1", j["body1"]),
              "body2": body_ref(f"{path}.body2", j["body2"])}
@@ -237,11 +243,7 @@ def parse_mechanism(raw: dict) -> Mechanism:
     forces = []
     for i, f in enumerate(raw.get("forces", [])):
         path = f"forces[{i}]"
-        kind = f.get("type")
-        if kind not in FORCE_KEYS:
-            _fail(f"{path}.type", f"force type {kind!r} is not supported by the Exudyn reference "
-                                  f"(supported: {sorted(FORCE_KEYS)})")
-        _check_keys(path, f, {"type", "name"} | FORCE_KEYS[kind])
+        kind = _typed(path, f, FORCE_KEYS, "force", {"type", "name"})
         for k in REQUIRED[kind]:
             if k not in f:
                 _fail(f"{path}.{k}", "missing")
@@ -281,11 +283,7 @@ def parse_mechanism(raw: dict) -> Mechanism:
 
 
 def _signal(path: str, s: dict, inputs: list) -> dict:
-    kind = s.get("type")
-    if kind not in SIGNAL_KEYS:
-        _fail(f"{path}.type", f"signal type {kind!r} is not supported by the Exudyn reference "
-                              f"(supported: {sorted(SIGNAL_KEYS)})")
-    _check_keys(path, s, {"type"} | SIGNAL_KEYS[kind])
+    kind = _typed(path, s, SIGNAL_KEYS, "signal", {"type"})
     if kind == "input" and s.get("name") not in inputs:
         _fail(f"{path}.name", f"input {s.get('name')!r} is not declared in \"inputs\"")
     return dict(s)
