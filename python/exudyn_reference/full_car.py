@@ -42,8 +42,9 @@ from .runner import REFERENCE_NEWTON, SPECTRAL_RADIUS, solver_settings
 MECHANISM = "full_car.json"
 CORNERS = ("FL", "FR", "RL", "RR")
 CHASSIS = "chassis"
-#: step and Newton tolerances of the validation runs (halving the step changes the signals of the
-#: tests' 1 cm sine run by < 1e-4 of their dynamic RMS, see the test module)
+#: step and Newton tolerances of the validation runs (halving the step changes the signals of a
+#: 1 cm, 2 Hz sine run by < 1e-5 of their dynamic RMS, see the test module; Exudyn's default
+#: tolerances move them by 4e-7 and run about 15 % faster)
 VALIDATION_STEP = 2.5e-4
 VALIDATION_NEWTON = REFERENCE_NEWTON
 CORNER_SIGNALS = ("a_body", "v_rattle", "rattle", "F_tyre")
