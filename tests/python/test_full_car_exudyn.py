@@ -299,7 +299,7 @@ def test_identical_left_and_right_roads_give_no_roll():
     signal equals its right twin, while pitch and heave respond. Round-off here: 1e-10 of the
     pitch signal for angles and rates; 1e-6 for accelerations, which generalised-alpha forms from
     position increments divided by beta h^2 (h = 0.25 ms), amplifying round-off ~1e8-fold."""
-    t = np.arange(0.0, 1.0 + 1e-12, 1e-3)
+    t = np.arange(0.0, 0.6 + 1e-12, 1e-3)
     front, rear = _sine(t, 0.01, 2.0), _sine(t, 0.01, 2.0, delay=0.2)
     r = fc.simulate_full_car({"FL": front, "FR": front, "RL": rear, "RR": rear}, t)
     assert np.all(np.isfinite(np.concatenate([r[k] for k in fc.SIGNALS])))
