@@ -37,7 +37,7 @@ JOINT_KEYS = {
 FORCE_KEYS = {
     "spring_damper": {"body1", "point1", "body2", "point2", "stiffness", "damping", "free_length"},
     "cvsa_damper": {"body1", "point1", "body2", "point2", "model", "linear_damping", "current",
-                    "valve_time_constant", "map", "hydraulic"},
+                    "valve_time_constant", "design_length", "map", "hydraulic"},
     "vertical_contact": {"body", "point", "stiffness", "damping", "free_radius", "road",
                          "unilateral"},
     "tyre": {"body", "point", "vertical_stiffness", "vertical_damping", "free_radius",
@@ -258,13 +258,12 @@ def parse_mechanism(raw: dict) -> Mechanism:
             e["road"] = _signal(f"{path}.road", f["road"], inputs)
         if kind in ("spring_damper", "cvsa_damper"):
             e.setdefault("damping", 0.0)
-            design = float(np.linalg.norm(e["point2"] - e["point1"]))
-            e["design_length"] = design
-            e.setdefault("free_length", design)
+            e.setdefault("design_length", float(np.linalg.norm(e["point2"] - e["point1"])))
+            e.setdefault("free_length", e["design_length"])
         if kind == "cvsa_damper" and f["model"] != "linear":
             _fail(f"{path}.model", f"the Exudyn reference models only \"linear\", not {f['model']!r}")
         if kind in ("vertical_contact", "tyre"):
-            e.setdefault("unilateral", False)
+            e.setdefault("unilateral", kind == "tyre")
             for k in ("damping", "vertical_damping", "horizontal_stiffness", "horizontal_damping"):
                 if k in FORCE_KEYS[kind]:
                     e.setdefault(k, 0.0)
