@@ -2,7 +2,7 @@
 
 FMU interface (fixed by the issue): inputs ``z_road``, ``dz_road``; parameters
 ``m1..m4, Ks, Ns, Kt, Nt, Ls0, joint_a`` (0 revolute, 1 cylindrical),
-``tyre_liftoff``; outputs ``z1, v1, a1, z_wheel, spring_length, spring_force,
+``tyre_liftoff``; outputs ``z1, v1, a1, z_wheel, spring_length, spring_force, damper_force,
 tyre_force, travel, constraint_violation``.
 """
 from __future__ import annotations
@@ -16,7 +16,7 @@ import numpy as np
 from .road import make_road, road_table
 from .mechanism import PROJECT_ROOT
 
-FMU_OUTPUTS = ["z1", "v1", "a1", "z_wheel", "spring_length", "spring_force",
+FMU_OUTPUTS = ["z1", "v1", "a1", "z_wheel", "spring_length", "spring_force", "damper_force",
                "tyre_force", "travel", "constraint_violation"]
 #: Exudyn Params name -> FMU parameter name
 PARAM_MAP = {"m1": "m1", "m2": "m2", "m3": "m3", "m4": "m4", "Ks": "Ks", "Ns": "Ns",

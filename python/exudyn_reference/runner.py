@@ -28,7 +28,7 @@ SPECTRAL_RADIUS = 0.9
 REFERENCE_NEWTON = (1e-10, 1e-12)
 EXUDYN_DEFAULT_NEWTON = (1e-8, 1e-10)
 
-OUTPUT_NAMES = ("z1", "v1", "a1", "z_wheel", "spring_length", "spring_force",
+OUTPUT_NAMES = ("z1", "v1", "a1", "z_wheel", "spring_length", "spring_force", "damper_force",
                 "tyre_force", "travel", "constraint_violation")
 
 
@@ -238,12 +238,15 @@ def collect(model, t_end, out_dt):
     vW = get("vW", 3)
     out["v_wheel"] = vW
     out["spring_length"] = get("L", 1)
-    # scalar tension = F_vec . (p_S4 - p_S1) / L  (tension positive)
-    Fvec = np.stack([get("Fs", i) for i in (1, 2, 3)])
-    if "Fd" in S:      # the damper's force on the same line: the coil-over's total tension
-        Fvec = Fvec + np.stack([get("Fd", i) for i in (1, 2, 3)])
+    # scalar tension = F_vec . (p_S4 - p_S1) / L  (tension positive), of the spring element and
+    # of the damper element on the same line (0 when the file's spring carries the damping)
     dvec = np.stack([get("dS", i) for i in (1, 2, 3)])
-    out["spring_force"] = np.sum(Fvec * dvec, axis=0) / out["spring_length"]
+    for key, sensor in (("spring_force", "Fs"), ("damper_force", "Fd")):
+        if sensor in S:
+            fvec = np.stack([get(sensor, i) for i in (1, 2, 3)])
+            out[key] = np.sum(fvec * dvec, axis=0) / out["spring_length"]
+        else:
+            out[key] = np.zeros_like(tg)
     Fz = p.Kt * (p.R0 - (out["z_wheel"] - out["z_road"])) + p.Nt * (out["dz_road"] - vW)
     if model.tyre_liftoff:
         Fz = np.maximum(Fz, 0.0)

@@ -14,8 +14,10 @@ Error measure: e = RMS(fmu - exudyn) / RMS(exudyn - static), i.e. relative to
 the *dynamic part* of the signal. The static value is subtracted before taking
 the signal RMS. Static values come from the static equilibrium of the same
 parameters on a flat road: a1 -> 0, tyre_force -> (m1+m2+m3+m4) g, z1, z_wheel,
-spring_force -> Exudyn static solution. Limits: a1 and tyre_force < 0.5 %
-(the acceptance criterion). z1, z_wheel, spring_force < 1 % (checked, looser).
+spring_force -> Exudyn static solution, damper_force -> 0. Limits: a1 and tyre_force < 0.5 %
+(the acceptance criterion). z1, z_wheel, spring_force, damper_force < 1 % (checked, looser).
+spring_force and damper_force are the coil spring's and the damper's tensions along S1-S4 (the
+mechanism file's elements "spring" and "damper").
 Also constraint_violation < 1e-8.
 
 Outputs: results/double_wishbone_vs_exudyn_<case>.png (plots) and
@@ -61,9 +63,9 @@ CASES = {
 # curvature estimated from the last three dz_road samples and stays within 0.3 % at 1 ms.
 COMMUNICATION_STEP: dict[str, float] = {}
 TOL_MAIN = 5e-3      # a1, tyre_force
-TOL_OTHER = 1e-2     # z1, z_wheel, spring_force
+TOL_OTHER = 1e-2     # z1, z_wheel, spring_force, damper_force
 TOL_CONSTRAINT = 1e-8
-COMPARED = ("a1", "tyre_force", "z1", "z_wheel", "spring_force")
+COMPARED = ("a1", "tyre_force", "z1", "z_wheel", "spring_force", "damper_force")
 
 # Analytic figures of the quarter car, from a hand calculation independent of Exudyn and of the
 # Rust engine (the model's specification): static balance, and the exact Hessian of the potential
@@ -240,7 +242,7 @@ def _static_values(overrides_items):
     p = er.Params.from_mechanism(**dict(overrides_items))
     s = er.static_equilibrium(p)
     return {"a1": 0.0, "tyre_force": (p.m1 + p.m2 + p.m3 + p.m4) * p.g, "z1": s.z1,
-            "z_wheel": s.z_wheel, "spring_force": s.spring_force,
+            "z_wheel": s.z_wheel, "spring_force": s.spring_force, "damper_force": 0.0,
             "spring_length": s.spring_length}
 
 
