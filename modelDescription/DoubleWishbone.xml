@@ -88,7 +88,7 @@
     </ScalarVariable>
     <!-- index 8 -->
     <ScalarVariable name="spring_force" valueReference="15" causality="output" variability="continuous" initial="calculated"
-        description="Spring-damper force along S1-S4, tension positive">
+        description="Coil spring tension along S1-S4 (negative in compression); the damper force is damper_force">
       <Real unit="N"/>
     </ScalarVariable>
     <!-- index 9 -->

@@ -205,6 +205,28 @@ pub fn rxyz_rates(angles: &Vector3<f64>, omega: &Vector3<f64>) -> Vector3<f64> {
         .unwrap_or_else(|| Vector3::repeat(f64::NAN))
 }
 
+/// Second derivatives of the Rxyz angles for a global angular velocity ω and acceleration α:
+/// with ω = G(θ) θ̇ (columns g1 = e_x, g2 = Rx e_y, g3 = Rx Ry e_z), α = G θ̈ + Ġ θ̇ where
+/// Ġ θ̇ = θ̇_y (θ̇_x e_x × g2) + θ̇_z ((θ̇_x e_x + θ̇_y g2) × g3).
+pub fn rxyz_accelerations(
+    angles: &Vector3<f64>,
+    omega: &Vector3<f64>,
+    alpha: &Vector3<f64>,
+) -> Vector3<f64> {
+    let rx = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), angles.x);
+    let rxy = rx * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), angles.y);
+    let (g1, g2, g3) = (Vector3::x(), rx * Vector3::y(), rxy * Vector3::z());
+    let g = Matrix3::from_columns(&[g1, g2, g3]);
+    let Some(lu) = Some(g.lu()).filter(|lu| lu.is_invertible()) else {
+        return Vector3::repeat(f64::NAN);
+    };
+    let rate = lu.solve(omega).unwrap_or_else(|| Vector3::repeat(f64::NAN));
+    let g_dot_rate =
+        rate.y * (rate.x * g1).cross(&g2) + rate.z * (rate.x * g1 + rate.y * g2).cross(&g3);
+    lu.solve(&(alpha - g_dot_rate))
+        .unwrap_or_else(|| Vector3::repeat(f64::NAN))
+}
+
 /// Skew-symmetric cross-product matrix: `skew(a) * b == a × b`.
 pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)

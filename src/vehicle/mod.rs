@@ -5,8 +5,10 @@
 //!   format by [`extensions`];
 //! - [`road`]: ISO 8608 roads by harmonic superposition (file signal type `iso8608`);
 //! - [`road_hold`]: the road's curvature estimate from past samples;
-//! - [`double_a_arm`]: the double A-arm quarter car.
+//! - [`double_a_arm`]: the double A-arm quarter car;
+//! - [`car`]: the full car on a four-poster rig.
 pub mod anti_roll_bar;
+pub mod car;
 pub mod damper;
 pub mod double_a_arm;
 pub mod road;

@@ -1,0 +1,257 @@
+//! The full car of "Optimization of mechatronic systems: application to a modern car equipped
+//! with a semi-active suspension" on a four-poster rig, built from `mechanisms/full_car.json`:
+//! a free chassis on four double A-arm corners with tie rods, coil springs, CVSA dampers,
+//! anti-roll bars and rig tyres, its parameters set by name.
+//!
+//! The road heights are inputs held over each communication step as z + ż τ + ½ z̈ τ²
+//! ([`Car::set_road_hold`]); the valve currents are the dampers' `current` parameters.
+//!
+//! Signals per corner (FL, FR, RL, RR), as the car's specification defines them: `a_body` the
+//! vertical acceleration of the chassis point S1 (the coil-over's upper mount), `v_rattle` the
+//! rate of change of the coil-over length S1-S4 (extension positive), `rattle` its length minus the
+//! design length, `f_tyre` the vertical tyre force. Body motion: heave (z of the CoG from its
+//! design value), roll and pitch (Rxyz angles of the chassis), their rates and accelerations.
+use super::damper::{CvsaDamperElement, DamperModel, DamperReading};
+use super::tyre::Tyre;
+use crate::mbs::body::{BodyRef, Marker, rxyz_accelerations, rxyz_angles, rxyz_rates};
+use crate::mbs::file::{FileError, ForceEntry, MechanismFile};
+use crate::mbs::system::{MbsError, Parameter, System};
+use nalgebra::{Matrix3, Vector3};
+
+/// The mechanism file, embedded.
+pub const MECHANISM: &str = include_str!("../../mechanisms/full_car.json");
+/// The corners, in signal order.
+pub const CORNERS: [&str; 4] = ["FL", "FR", "RL", "RR"];
+
+/// What changes the car's structure (which states its dampers own).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CarStructure {
+    pub damper: DamperModel,
+    /// Valve-current lag [s]: 0 (none) or positive.
+    pub valve_time_constant: f64,
+}
+
+impl Default for CarStructure {
+    fn default() -> Self {
+        Self {
+            damper: DamperModel::Map,
+            valve_time_constant: 0.0,
+        }
+    }
+}
+
+/// One corner's handles.
+#[derive(Debug, Clone)]
+struct Corner {
+    /// The chassis-fixed upper coil-over mount S1.
+    s1: Marker,
+    damper: usize,
+    tyre: usize,
+    current: Parameter,
+    road: usize,
+    design_length: f64,
+}
+
+/// The car's signals at the current time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CarSignals {
+    pub a_body: [f64; 4],
+    pub v_rattle: [f64; 4],
+    pub rattle: [f64; 4],
+    pub f_tyre: [f64; 4],
+    pub damper: [DamperReading; 4],
+    /// Heave, roll, pitch; their first and second derivatives.
+    pub body: [f64; 3],
+    pub body_rate: [f64; 3],
+    pub body_acceleration: [f64; 3],
+    /// Vertical acceleration of the chassis CoG.
+    pub a_cog: f64,
+    pub violation: (f64, f64),
+}
+
+/// The car, ready to step.
+#[derive(Clone)]
+pub struct Car {
+    system: System,
+    chassis: usize,
+    chassis_design_z: f64,
+    corners: [Corner; 4],
+    /// Tyre loads in the static equilibrium the car was built in.
+    static_loads: [f64; 4],
+}
+
+fn missing(what: &str) -> FileError {
+    FileError::Model(MbsError::InvalidModel {
+        reason: format!("car mechanism lacks {what}"),
+    })
+}
+
+/// The car's mechanism file with `structure` applied to every damper.
+pub fn mechanism(structure: &CarStructure) -> Result<MechanismFile, FileError> {
+    let mut file = MechanismFile::from_json(MECHANISM)?;
+    for corner in CORNERS {
+        let name = format!("{corner}.damper");
+        let Some(ForceEntry::Extension(damper)) = file.force_mut(&name) else {
+            return Err(missing(&name));
+        };
+        damper
+            .fields
+            .insert("model".into(), structure.damper.name().into());
+        damper.fields.insert(
+            "valve_time_constant".into(),
+            structure.valve_time_constant.into(),
+        );
+    }
+    Ok(file)
+}
+
+impl Car {
+    /// Builds the car with the numeric parameters `values` (paths and values), the road heights
+    /// `road` (held constant) and brings it to its static equilibrium.
+    pub fn build(
+        structure: &CarStructure,
+        values: &[(&str, f64)],
+        road: [f64; 4],
+    ) -> Result<Self, FileError> {
+        let file = mechanism(structure)?;
+        let mut system = System::new(file.build_model_with(&super::extensions())?)?;
+        for &(path, value) in values {
+            system.set_parameter_path(path, value)?;
+        }
+        let chassis = system
+            .body_index("chassis")
+            .ok_or_else(|| missing("a body \"chassis\""))?;
+        let point = |name: &str| {
+            file.points
+                .get(name)
+                .map(|p| Vector3::from(*p))
+                .ok_or_else(|| missing(name))
+        };
+        let chassis_state = *system.states().body(chassis);
+        let mut corners = Vec::with_capacity(4);
+        for corner in CORNERS {
+            let find = |n: String| system.force_index(&n).ok_or_else(|| missing(&n));
+            let damper = find(format!("{corner}.damper"))?;
+            let tyre = find(format!("{corner}.tyre"))?;
+            let element = system
+                .element::<CvsaDamperElement>(damper)
+                .ok_or_else(|| missing(&format!("a CVSA damper {corner}.damper")))?;
+            system
+                .element::<Tyre>(tyre)
+                .ok_or_else(|| missing(&format!("a tyre {corner}.tyre")))?;
+            let s1 = point(&format!("{corner}.S1"))?;
+            let input = format!("{corner}.z_road");
+            corners.push(Corner {
+                s1: Marker {
+                    body: BodyRef::Body(chassis),
+                    point: chassis_state.rotation().transpose() * (s1 - chassis_state.position()),
+                    frame: Matrix3::identity(),
+                },
+                design_length: element.design_length,
+                damper,
+                tyre,
+                current: system.parameter(&format!("{corner}.damper.current"))?,
+                road: system
+                    .inputs()
+                    .index_of(&input)
+                    .ok_or_else(|| missing(&input))?,
+            });
+        }
+        let corners: [Corner; 4] = corners.try_into().map_err(|_| missing("four corners"))?;
+        let mut car = Self {
+            system,
+            chassis,
+            chassis_design_z: chassis_state.position().z,
+            corners,
+            static_loads: [0.0; 4],
+        };
+        for (k, &z) in road.iter().enumerate() {
+            car.set_road_hold(k, z, 0.0, 0.0);
+        }
+        car.system.static_equilibrium()?;
+        car.static_loads = car.signals().f_tyre;
+        Ok(car)
+    }
+
+    pub fn system(&self) -> &System {
+        &self.system
+    }
+    pub fn system_mut(&mut self) -> &mut System {
+        &mut self.system
+    }
+    pub fn time(&self) -> f64 {
+        self.system.time()
+    }
+    /// The tyre loads of the static equilibrium the car was built in.
+    pub fn static_loads(&self) -> [f64; 4] {
+        self.static_loads
+    }
+
+    /// Road height, rate and curvature under wheel `corner` at the current time.
+    pub fn set_road_hold(&mut self, corner: usize, z: f64, dz: f64, ddz: f64) {
+        let t = self.system.time();
+        let input = self.corners[corner].road;
+        self.system
+            .inputs_mut()
+            .set_with_acceleration(input, t, z, dz, ddz);
+    }
+
+    /// The commanded valve current of corner `corner`'s damper [A].
+    pub fn set_valve_current(&mut self, corner: usize, current: f64) -> Result<(), MbsError> {
+        self.system
+            .set_parameter(self.corners[corner].current, current)
+    }
+
+    /// Advances one communication interval `dt` with internal steps of at most `max_step`.
+    pub fn advance(&mut self, dt: f64, max_step: f64) -> Result<(), MbsError> {
+        self.system.advance(dt, max_step)
+    }
+
+    /// The signals at the current state (evaluates the dynamics once for the accelerations).
+    pub fn signals(&mut self) -> CarSignals {
+        self.system.evaluate_dynamics();
+        let system = &self.system;
+        let ctx = system.context();
+        let chassis = system.states().body(self.chassis);
+        let angles = rxyz_angles(chassis.rotation());
+        let rates = rxyz_rates(&angles, &chassis.angular_velocity());
+        let [acc, alpha] = system.acceleration(self.chassis);
+        let angle_acc = rxyz_accelerations(&angles, &chassis.angular_velocity(), &alpha);
+        let (mut a_body, mut v_rattle, mut rattle, mut f_tyre) =
+            ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
+        let mut damper = [DamperReading {
+            length: 0.0,
+            velocity: 0.0,
+            force: 0.0,
+            current: 0.0,
+            p_rebound: f64::NAN,
+            p_compression: f64::NAN,
+            gas_force: 0.0,
+        }; 4];
+        for (k, c) in self.corners.iter().enumerate() {
+            a_body[k] = system.marker_acceleration(&c.s1).z;
+            if let Some(d) = system.element::<CvsaDamperElement>(c.damper) {
+                damper[k] = d.reading(&ctx, system.element_state(c.damper).continuous);
+            }
+            v_rattle[k] = damper[k].velocity;
+            rattle[k] = damper[k].length - c.design_length;
+            f_tyre[k] = system.measure(c.tyre).map_or(f64::NAN, |m| m.force);
+        }
+        CarSignals {
+            a_body,
+            v_rattle,
+            rattle,
+            f_tyre,
+            damper,
+            body: [
+                chassis.position().z - self.chassis_design_z,
+                angles.x,
+                angles.y,
+            ],
+            body_rate: [chassis.velocity().z, rates.x, rates.y],
+            body_acceleration: [acc.z, angle_acc.x, angle_acc.y],
+            a_cog: acc.z,
+            violation: system.violation(),
+        }
+    }
+}
