@@ -10,13 +10,13 @@ use std::hint::black_box;
 use suspension_fmu::fmi::Model;
 use suspension_fmu::fmi::logger::Logger;
 use suspension_fmu::fmi::model::InstantiationContext;
-use suspension_fmu::host::Fmu;
 use suspension_fmu::models::cvsa_damper::{CvsaDamper, vars};
+use suspension_fmu_host::Fmu;
 
 fn packed_cvsa_damper() -> (std::path::PathBuf, Fmu) {
-    let library = suspension_fmu::pack::library_next_to_executable().expect("the cdylib");
+    let library = suspension_fmu_host::pack::library_next_to_executable().expect("the cdylib");
     let dir = std::env::temp_dir().join(format!("sfmu-bench-{}", std::process::id()));
-    let paths = suspension_fmu::pack::pack_all(&library, &dir).expect("pack");
+    let paths = suspension_fmu_host::pack::pack_all(&library, &dir).expect("pack");
     let path = paths
         .into_iter()
         .find(|p| p.ends_with("CvsaDamper.fmu"))

@@ -1,18 +1,27 @@
 //! suspension-fmu: FMI 2.0 Co-Simulation FMUs of mechatronic vehicle suspension models.
 //!
+//! This crate is the shared library every FMU ships (and its rlib); the FMI host, the packer
+//! and the command line are the `suspension-fmu-host` crate in `host/`, so the library links
+//! none of their dependencies.
+//!
 //! Layout (each layer knows only the ones below it):
+//! - [`abi`]: the C ABI of FMI 2.0 Co-Simulation (types and codes), shared with the host.
 //! - [`fmi`]: the generic FMI 2.0 Co-Simulation layer (C API, state machine, logging, FMU state).
 //!   It knows nothing of cars.
 //! - [`physics`]: damper maps, hydraulics, ... (no FMI in it).
 //! - [`mbs`]: the rigid multibody engine in the Newton-Euler augmented formulation (no FMI in it).
-//! - [`models`]: one file per FMU model, binding physics to its model description.
-//! - [`host`]: a Rust FMI 2.0 host (dlopen) that loads and drives any FMI 2.0 CS FMU.
-//! - [`pack`]: writes `fmu/<Model>.fmu`.
+//! - [`models`]: one file per FMU model, binding physics to its model description; the registry.
+//! - [`exports`]: `fmi2Instantiate`, which hands the registry to the FMI layer.
+//!
+//! `unsafe` is denied everywhere except the modules that turn C arguments into Rust values:
+//! [`fmi::ffi`], [`fmi::logger`] and [`exports`].
+#![deny(unsafe_code)]
 
+pub mod abi;
+#[allow(unsafe_code)]
+pub mod exports;
 pub mod fmi;
-pub mod host;
 pub mod mbs;
 pub mod model_description;
 pub mod models;
-pub mod pack;
 pub mod physics;

@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use suspension_fmu::host::Fmu;
+use suspension_fmu_host::Fmu;
 
 const STEPS: usize = 200;
 

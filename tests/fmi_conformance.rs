@@ -5,8 +5,8 @@
 mod common;
 
 use common::*;
-use suspension_fmu::host::{CallbackSet, Fmu, FmuState, FmuType, Instance, Status, StatusKind};
 use suspension_fmu::model_description::Variability;
+use suspension_fmu_host::{CallbackSet, Fmu, FmuState, FmuType, Instance, Status, StatusKind};
 
 #[test]
 fn the_normal_calling_sequence_succeeds_with_finite_outputs() {
@@ -359,7 +359,7 @@ fn every_resource_location_spelling_instantiates() {
         std::fs::create_dir_all(copy.join("resources")).unwrap();
         let resources = copy.join("resources");
         let plain = resources.to_str().unwrap().to_string();
-        let encoded = suspension_fmu::host::uri::path_to_file_uri(&resources);
+        let encoded = suspension_fmu_host::uri::path_to_file_uri(&resources);
         assert!(
             encoded.contains("%20") && encoded.contains("%C3%A9"),
             "{encoded}"

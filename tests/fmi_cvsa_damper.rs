@@ -4,8 +4,8 @@
 mod common;
 
 use common::open_model;
-use suspension_fmu::host::{InputTable, Inputs, SimulationSpec, simulate};
 use suspension_fmu::physics::cvsa_damper::CvsaMap;
+use suspension_fmu_host::{InputTable, Inputs, SimulationSpec, simulate};
 
 const MAP: CvsaMap = CvsaMap::REFERENCE;
 

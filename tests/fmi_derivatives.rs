@@ -4,8 +4,8 @@
 mod common;
 
 use common::*;
-use suspension_fmu::host::{Fmu, Instance, Status};
 use suspension_fmu::model_description::ScalarVariable;
+use suspension_fmu_host::{Fmu, Instance, Status};
 
 fn provides_derivatives(fmu: &Fmu) -> bool {
     fmu.description()

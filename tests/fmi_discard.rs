@@ -5,7 +5,7 @@
 //! back to the start of the step.
 mod common;
 
-use suspension_fmu::host::{FmuState, Status, StatusKind};
+use suspension_fmu_host::{FmuState, Status, StatusKind};
 
 #[test]
 fn a_diverging_step_is_discarded_and_the_instance_recovers() {

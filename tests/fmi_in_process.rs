@@ -5,10 +5,13 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::ffi::{CString, c_char, c_int, c_void};
+use suspension_fmu::abi::fmi2CallbackFunctions;
+use suspension_fmu::exports::fmi2Instantiate;
 use suspension_fmu::fmi::ModelInfo;
-use suspension_fmu::fmi::ffi::{self, fmi2CallbackFunctions};
+use suspension_fmu::fmi::ffi;
 use suspension_fmu::model_description::Causality;
 use suspension_fmu::models::REGISTRY;
+use suspension_fmu_host::callbacks::sfmu_host_logger;
 
 struct CountingAllocator;
 
@@ -50,18 +53,6 @@ struct HostEnvironment {
     sink_data: *mut c_void,
 }
 
-unsafe extern "C" {
-    /// The variadic logger shim of src/host/logger.c.
-    fn sfmu_host_logger(
-        env: *mut c_void,
-        instance: *const c_char,
-        status: c_int,
-        category: *const c_char,
-        format: *const c_char,
-        ...
-    );
-}
-
 extern "C" fn ignore_messages(
     _: *mut c_void,
     _: *const c_char,
@@ -96,6 +87,7 @@ impl Host {
             sink_data: std::ptr::null_mut(),
         });
         let callbacks = Box::new(fmi2CallbackFunctions {
+            // The host crate's variadic logger shim, with an environment of its layout.
             logger: Some(sfmu_host_logger),
             allocateMemory: Some(allocate),
             freeMemory: Some(release),
@@ -114,7 +106,7 @@ impl Host {
     fn instantiate(&self) -> *mut c_void {
         // SAFETY: all pointers are valid NUL-terminated strings / a live callback struct.
         unsafe {
-            ffi::fmi2Instantiate(
+            fmi2Instantiate(
                 self.name.as_ptr(),
                 1,
                 self.guid.as_ptr(),

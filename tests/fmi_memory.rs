@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use suspension_fmu::host::{Fmu, FmuState, Status};
+use suspension_fmu_host::{Fmu, FmuState, Status};
 
 /// One life cycle that touches every kind of allocation: instance, log, FMU states,
 /// serialized bytes, refused calls and (where a recipe exists) the Error state.

@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use suspension_fmu::host::{Fmu, FmuState, Instance, Status, StatusKind};
+use suspension_fmu_host::{Fmu, FmuState, Instance, Status, StatusKind};
 
 const BEFORE: usize = 20;
 const AFTER: usize = 30;

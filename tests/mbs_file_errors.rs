@@ -85,7 +85,7 @@ fn semantic_value_errors_name_the_key() {
 
 #[test]
 fn cli_reports_missing_file_and_writes_csv() {
-    use suspension_fmu::mbs::cli::{MbsCommand, execute};
+    use suspension_fmu_host::mbs_cli::{MbsCommand, execute};
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.csv");
     let missing = MbsCommand::Run {

@@ -205,12 +205,13 @@ pub enum StatusKind {
 }
 
 impl StatusKind {
-    pub fn from_c(kind: i32) -> Option<Self> {
+    pub fn from_c(kind: crate::abi::fmi2StatusKind) -> Option<Self> {
+        use crate::abi;
         Some(match kind {
-            0 => Self::DoStepStatus,
-            1 => Self::PendingStatus,
-            2 => Self::LastSuccessfulTime,
-            3 => Self::Terminated,
+            abi::fmi2DoStepStatus => Self::DoStepStatus,
+            abi::fmi2PendingStatus => Self::PendingStatus,
+            abi::fmi2LastSuccessfulTime => Self::LastSuccessfulTime,
+            abi::fmi2Terminated => Self::Terminated,
             _ => return None,
         })
     }

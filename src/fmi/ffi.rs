@@ -1,9 +1,12 @@
-//! The `extern "C"` entry points of the FMI 2.0 Co-Simulation API.
+//! The `extern "C"` entry points of the FMI 2.0 Co-Simulation API, except `fmi2Instantiate`,
+//! which needs the model registry: [`crate::exports`] defines it and forwards to
+//! [`instantiate`] with the registry, so this generic layer never names the models.
 //!
 //! Signatures use the plain C types behind the standard's typedefs (`fmi2Real` = double,
 //! `fmi2Integer`/`fmi2Boolean` = int, `fmi2ValueReference` = unsigned int, enums =
 //! unsigned int as GCC lays them out), so the generated header can be compiled together with
-//! the official `fmi2Functions.h` and any mismatch is a compile error.
+//! the official `fmi2Functions.h` and any mismatch is a compile error; `crate::exports` checks
+//! each function against its type in [`crate::abi`].
 //!
 //! Every entry point: checks the instance pointer against the set of live instances (a stale
 //! or foreign pointer is never dereferenced), checks the call against the state table, checks
@@ -12,26 +15,21 @@
 //! The functions are `unsafe` for Rust callers: their safety contract is the FMI standard's
 //! (pointers valid for the lengths given, strings NUL-terminated). Within that contract, and
 //! for NULL, stale instance pointers or illegal call orders, they never misbehave.
-#![allow(non_snake_case, non_camel_case_types, clippy::missing_safety_doc)]
+//!
+//! `unsafe` is allowed in this module (and only here, in [`super::logger`] and in
+//! `crate::exports`): turning the host's raw pointers into slices, strings and the instance
+//! behind `fmi2Component` is what a C entry point is.
+#![allow(non_snake_case, clippy::missing_safety_doc)]
 
 use super::component::{Component, StatusKind};
-use super::logger::{Logger, LoggerCallback};
+use super::logger::Logger;
 use super::model::InstantiationContext;
 use super::{FmiError, FmiFunction, FmiResult, Status};
+use crate::abi::{self, fmi2CallbackFunctions};
 use std::collections::HashSet;
 use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::{Mutex, MutexGuard};
-
-/// `fmi2CallbackFunctions`, laid out as in `fmi2FunctionTypes.h`.
-#[repr(C)]
-pub struct fmi2CallbackFunctions {
-    pub logger: Option<LoggerCallback>,
-    pub allocateMemory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    pub freeMemory: Option<unsafe extern "C" fn(*mut c_void)>,
-    pub stepFinished: Option<unsafe extern "C" fn(*mut c_void, c_uint)>,
-    pub componentEnvironment: *mut c_void,
-}
 
 /// A model this library can instantiate, found by its GUID.
 pub struct ModelEntry {
@@ -39,9 +37,8 @@ pub struct ModelEntry {
     pub instantiate: fn(Logger, &InstantiationContext) -> FmiResult<Component>,
 }
 
-const FMI2_CO_SIMULATION: c_uint = 1;
-const OK: c_uint = Status::Ok as c_uint;
-const ERROR: c_uint = Status::Error as c_uint;
+const OK: c_uint = abi::fmi2OK;
+const ERROR: c_uint = abi::fmi2Error;
 
 /// The addresses of the instances that fmi2Instantiate created and fmi2FreeInstance has not freed.
 static LIVE_INSTANCES: Mutex<Option<HashSet<usize>>> = Mutex::new(None);
@@ -202,9 +199,11 @@ pub unsafe extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
-/// Creates an instance of the model whose GUID is `fmuGUID`; NULL (with a logged reason) on failure.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2Instantiate(
+/// fmi2Instantiate over `registry`: creates an instance of the model whose GUID is `fmuGUID`;
+/// NULL (with a logged reason, when there is a logger) on failure.
+#[allow(clippy::too_many_arguments)] // fmi2Instantiate's seven, and the registry
+pub unsafe fn instantiate(
+    registry: &[ModelEntry],
     instanceName: *const c_char,
     fmuType: c_uint,
     fmuGUID: *const c_char,
@@ -215,7 +214,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
 ) -> *mut c_void {
     let _ = visible;
     catch_unwind(|| {
-        instantiate(
+        instantiate_checked(
+            registry,
             instanceName,
             fmuType,
             fmuGUID,
@@ -227,7 +227,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
     .unwrap_or(std::ptr::null_mut())
 }
 
-fn instantiate(
+fn instantiate_checked(
+    registry: &[ModelEntry],
     instance_name: *const c_char,
     fmu_type: c_uint,
     guid: *const c_char,
@@ -244,9 +245,7 @@ fn instantiate(
     let name = c_str(F, "instanceName", instance_name).unwrap_or("");
     let mut categories: &'static [&'static str] = &[];
     let guid_text = c_str(F, "fmuGUID", guid).unwrap_or("");
-    let entry = crate::models::REGISTRY
-        .iter()
-        .find(|e| e.info.guid == guid_text);
+    let entry = registry.iter().find(|e| e.info.guid == guid_text);
     if let Some(entry) = entry {
         categories = entry.info.log_categories;
     }
@@ -272,13 +271,13 @@ fn instantiate(
     if name.is_empty() {
         return fail("instanceName must be a non-empty string".to_string());
     }
-    if fmu_type != FMI2_CO_SIMULATION {
+    if fmu_type != abi::fmi2CoSimulation {
         return fail(format!(
             "fmuType {fmu_type} requested; this FMU supports only fmi2CoSimulation (1)"
         ));
     }
     let Some(entry) = entry else {
-        let known: Vec<String> = crate::models::REGISTRY
+        let known: Vec<String> = registry
             .iter()
             .map(|e| format!("{} {}", e.info.model_name, e.info.guid))
             .collect();
@@ -702,7 +701,7 @@ pub unsafe extern "C" fn fmi2CancelStep(c: *mut c_void) -> c_uint {
 }
 
 fn status_kind(function: &str, kind: c_uint) -> FmiResult<StatusKind> {
-    StatusKind::from_c(kind as i32)
+    StatusKind::from_c(kind)
         .ok_or_else(|| FmiError::error(format!("{function}: unknown fmi2StatusKind {kind}")))
 }
 

@@ -1,16 +1,15 @@
 //! Logging through the host's `fmi2CallbackLogger`, filtered by `loggingOn` and the categories
 //! enabled with `fmi2SetDebugLogging`.
+//!
+//! `unsafe` is allowed in this module for one call: the host's C logger callback.
 
 use super::Status;
-use std::ffi::{CString, c_char, c_int, c_void};
-
-/// `fmi2CallbackLogger`: variadic, printf-style.
-pub type LoggerCallback =
-    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
+use crate::abi::fmi2CallbackLogger;
+use std::ffi::{CString, c_int, c_void};
 
 /// The host's logger, the instance name and the filter.
 pub struct Logger {
-    callback: Option<LoggerCallback>,
+    callback: Option<fmi2CallbackLogger>,
     environment: *mut c_void,
     instance_name: CString,
     logging_on: bool,
@@ -21,7 +20,7 @@ pub struct Logger {
 
 impl Logger {
     pub fn new(
-        callback: Option<LoggerCallback>,
+        callback: Option<fmi2CallbackLogger>,
         environment: *mut c_void,
         instance_name: &str,
         logging_on: bool,

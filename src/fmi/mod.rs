@@ -1,8 +1,10 @@
 //! The generic FMI 2.0 Co-Simulation layer. It knows nothing of cars.
 //!
 //! - [`ffi`]: the `extern "C"` entry points with the standard's exact signatures: pointer and
-//!   argument checks, panic catching, the call-sequence table. All `unsafe` of the crate lives
-//!   in [`ffi`] and [`logger`].
+//!   argument checks, panic catching, the call-sequence table. `fmi2Instantiate` itself is
+//!   `crate::exports`, which hands the model registry to [`ffi::instantiate`]. All `unsafe` of
+//!   the crate lives in [`ffi`], [`logger`] and `crate::exports` (the crate denies `unsafe_code`
+//!   everywhere else).
 //! - [`state_machine`]: one table (function x state) of the allowed calls.
 //! - [`component`]: one instance: time, state, logging, FMU states, and the model behind
 //!   the [`model::Model`] trait.
@@ -10,7 +12,9 @@
 //! - [`serialize`]: the framed, checksummed byte format of a serialized FMU state.
 //! - [`uri`]: `fmuResourceLocation` file URIs.
 pub mod component;
+#[allow(unsafe_code)]
 pub mod ffi;
+#[allow(unsafe_code)]
 pub mod logger;
 pub mod model;
 pub mod serialize;
@@ -21,16 +25,16 @@ pub use component::Component;
 pub use model::{Model, ModelError, ModelInfo, StepFailure, ValueReference, VariableInfo};
 pub use state_machine::{FmiFunction, FmiState};
 
-/// `fmi2Status`.
+/// `fmi2Status`, with the codes of [`crate::abi`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-#[repr(i32)]
+#[repr(u32)]
 pub enum Status {
-    Ok = 0,
-    Warning = 1,
-    Discard = 2,
-    Error = 3,
-    Fatal = 4,
-    Pending = 5,
+    Ok = crate::abi::fmi2OK,
+    Warning = crate::abi::fmi2Warning,
+    Discard = crate::abi::fmi2Discard,
+    Error = crate::abi::fmi2Error,
+    Fatal = crate::abi::fmi2Fatal,
+    Pending = crate::abi::fmi2Pending,
 }
 
 impl Status {

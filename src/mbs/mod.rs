@@ -43,7 +43,6 @@
 //! part of a restartable state ([`system::SolverMemory`]).
 
 pub mod body;
-pub mod cli;
 pub mod dense;
 pub mod double_a_arm;
 pub mod file;

@@ -4,8 +4,8 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
-use suspension_fmu::host::{Fmu, Instance, Status};
 use suspension_fmu::model_description::{Causality, ScalarVariable, Variability, VariableType};
+use suspension_fmu_host::{Fmu, Instance, Status};
 
 pub fn repo_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -25,7 +25,7 @@ fn profile_dir() -> PathBuf {
 fn current_cdylib() -> PathBuf {
     let library = profile_dir()
         .join("deps")
-        .join(suspension_fmu::pack::LIBRARY_FILE);
+        .join(suspension_fmu_host::pack::LIBRARY_FILE);
     assert!(
         library.is_file(),
         "cargo did not build the cdylib {}",
@@ -38,7 +38,7 @@ fn modified(path: &Path) -> Option<std::time::SystemTime> {
     std::fs::metadata(path).and_then(|m| m.modified()).ok()
 }
 
-/// Packs every model with the crate's packager (`suspension_fmu::pack::pack_all`) into
+/// Packs every model with the crate's packager (`suspension_fmu_host::pack::pack_all`) into
 /// `out_dir`, unless FMUs newer than the library are there already. Packs into a directory of
 /// this process first and renames, so concurrent test processes never see half an FMU.
 fn pack_into(library: &Path, out_dir: &Path) -> Vec<PathBuf> {
@@ -54,7 +54,7 @@ fn pack_into(library: &Path, out_dir: &Path) -> Vec<PathBuf> {
         return expected;
     }
     let private = out_dir.join(format!(".pack-{}", std::process::id()));
-    let packed = suspension_fmu::pack::pack_all(library, &private)
+    let packed = suspension_fmu_host::pack::pack_all(library, &private)
         .unwrap_or_else(|e| panic!("packing the test FMUs: {e}"));
     let moved: Vec<PathBuf> = packed
         .iter()

@@ -6,6 +6,9 @@
   prototype that differs from the standard one is a "conflicting types" error.
 * A C program dlopens binaries/linux64/<id>.so from the FMU and calls
   fmi2GetVersion() and fmi2GetTypesPlatform().
+
+What each FMU binary exports and imports (its dynamic symbols and DT_NEEDED)
+is checked by the cargo test tests/crate_layering.rs.
 """
 
 from __future__ import annotations
@@ -110,14 +113,3 @@ def test_dlopen_fmu_binary(cvsa_fmu: Path, tmp_path: Path):
     assert run.returncode == 0, f"exit {run.returncode}: {run.stderr}"
     assert run.stdout.splitlines() == ["2.0", "default"], run.stdout
 
-
-def test_all_fmi2_symbols_exported(fmu_paths: list[Path], tmp_path: Path):
-    """Every FMU binary exports all fmi2 functions of the Co-Simulation interface."""
-    for fmu in fmu_paths:
-        mid = fmu.stem
-        with zipfile.ZipFile(fmu) as zf:
-            so = Path(zf.extract(f"binaries/linux64/{mid}.so", tmp_path / mid))
-        out = subprocess.run(["nm", "-D", "--defined-only", str(so)], capture_output=True, text=True, check=True)
-        exported = {ln.split()[-1] for ln in out.stdout.splitlines() if ln.strip()}
-        missing = [f for f in FMI2_FUNCTIONS if f not in exported]
-        assert not missing, f"{so.name} does not export {missing}"

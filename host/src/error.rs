@@ -2,6 +2,7 @@
 
 use std::ffi::c_uint;
 use std::fmt;
+use suspension_fmu::abi;
 
 /// `fmi2Status` as returned by an FMU; `Unknown` keeps a value outside the standard's range.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -19,12 +20,12 @@ pub enum Status {
 impl Status {
     pub fn from_raw(raw: c_uint) -> Self {
         match raw {
-            0 => Status::Ok,
-            1 => Status::Warning,
-            2 => Status::Discard,
-            3 => Status::Error,
-            4 => Status::Fatal,
-            5 => Status::Pending,
+            abi::fmi2OK => Status::Ok,
+            abi::fmi2Warning => Status::Warning,
+            abi::fmi2Discard => Status::Discard,
+            abi::fmi2Error => Status::Error,
+            abi::fmi2Fatal => Status::Fatal,
+            abi::fmi2Pending => Status::Pending,
             other => Status::Unknown(other),
         }
     }

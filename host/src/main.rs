@@ -5,6 +5,8 @@
 //!   start values, writing `results/<Model>.csv`.
 //! - `suspension-fmu pack`: writes `fmu/<Model>.fmu` for every model.
 //! - `suspension-fmu mbs run <file>`: simulates a mechanism file.
+#![deny(unsafe_code)]
+
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
@@ -54,16 +56,16 @@ enum Command {
     /// Multibody engine: simulate mechanism files.
     Mbs {
         #[command(subcommand)]
-        command: suspension_fmu::mbs::cli::MbsCommand,
+        command: suspension_fmu_host::mbs_cli::MbsCommand,
     },
 }
 
 fn library(path: Option<PathBuf>) -> Result<PathBuf, String> {
-    path.map_or_else(suspension_fmu::pack::library_next_to_executable, Ok)
+    path.map_or_else(suspension_fmu_host::pack::library_next_to_executable, Ok)
 }
 
 fn pack(out: &std::path::Path, library_path: Option<PathBuf>) -> Result<Vec<PathBuf>, String> {
-    let written = suspension_fmu::pack::pack_all(&library(library_path)?, out)?;
+    let written = suspension_fmu_host::pack::pack_all(&library(library_path)?, out)?;
     for path in &written {
         println!("wrote {}", path.display());
     }
@@ -87,8 +89,8 @@ fn run_fmu(
     input: Option<&std::path::Path>,
     csv: &std::path::Path,
 ) -> Result<RunReport, String> {
-    use suspension_fmu::host::{Fmu, InputTable, Inputs, SimulationSpec, simulate_timed};
     use suspension_fmu::model_description::Causality;
+    use suspension_fmu_host::{Fmu, InputTable, Inputs, SimulationSpec, simulate_timed};
     let fmu = Fmu::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let md = fmu.description();
     let experiment = md.default_experiment.clone().unwrap_or_default();
@@ -179,7 +181,7 @@ fn main() {
                 1e6 * r.in_do_step.as_secs_f64() / r.rows.saturating_sub(1).max(1) as f64
             )
         }),
-        Some(Command::Mbs { command }) => suspension_fmu::mbs::cli::execute(command),
+        Some(Command::Mbs { command }) => suspension_fmu_host::mbs_cli::execute(command),
         None => pack(std::path::Path::new("fmu"), None)
             .and_then(|fmus| run_defaults(&fmus, std::path::Path::new("results"))),
     };

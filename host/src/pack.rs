@@ -2,10 +2,10 @@
 //! `binaries/linux64/<modelIdentifier>.so`, and `documentation/index.html` generated from the
 //! model description.
 
-use crate::fmi::ModelInfo;
-use crate::model_description::{Causality, ModelDescription};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use suspension_fmu::fmi::ModelInfo;
+use suspension_fmu::model_description::{Causality, ModelDescription};
 
 /// The file name of the cdylib cargo builds.
 pub const LIBRARY_FILE: &str = "libsuspension_fmu.so";
@@ -29,7 +29,7 @@ pub fn library_next_to_executable() -> Result<PathBuf, String> {
 
 /// Packs every model of the library into `out_dir`; returns the paths written.
 pub fn pack_all(library: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, String> {
-    crate::models::REGISTRY
+    suspension_fmu::models::REGISTRY
         .iter()
         .map(|entry| pack_model(entry.info, library, out_dir))
         .collect()

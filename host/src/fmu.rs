@@ -1,4 +1,7 @@
 //! An FMU archive: extracted, described and loaded.
+//!
+//! `unsafe` is allowed in this module for one call: fmi2Instantiate through its C function
+//! pointer.
 
 use super::HostError;
 use super::api::Api;
@@ -6,10 +9,11 @@ use super::archive::{TempDir, extract};
 use super::callbacks::{CallbackSet, Callbacks, Log};
 use super::instance::Instance;
 use super::uri::path_to_file_uri;
-use crate::model_description::{ModelDescription, ScalarVariable};
 use std::ffi::{CString, c_char, c_int, c_uint};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+use suspension_fmu::abi;
+use suspension_fmu::model_description::{ModelDescription, ScalarVariable};
 
 /// `fmi2Type`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -23,8 +27,8 @@ pub enum FmuType {
 impl FmuType {
     fn raw(self) -> c_uint {
         match self {
-            FmuType::ModelExchange => 0,
-            FmuType::CoSimulation => 1,
+            FmuType::ModelExchange => abi::fmi2ModelExchange,
+            FmuType::CoSimulation => abi::fmi2CoSimulation,
             FmuType::Raw(raw) => raw,
         }
     }

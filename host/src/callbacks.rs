@@ -1,17 +1,15 @@
 //! The callbacks a host hands to fmi2Instantiate: a logger that captures every message, and
 //! calloc/free for the memory functions.
-#![allow(non_snake_case, non_camel_case_types)]
+//!
+//! `unsafe` is allowed in this module: the FMU calls these functions through C pointers, with
+//! C strings and the environment pointer this host gave it.
 
 use super::Status;
-use crate::fmi::logger::LoggerCallback;
 use std::ffi::{CStr, c_char, c_int, c_void};
 use std::sync::{Arc, Mutex};
+use suspension_fmu::abi::{fmi2CallbackFunctions, fmi2CallbackLogger};
 
-/// `fmi2CallbackLogger`: variadic, printf-style.
-/// The exporter's C layout of the callbacks serves the host too: one definition of the standard's struct.
-pub use crate::fmi::ffi::fmi2CallbackFunctions;
-
-/// What the C shim `src/host/logger.c` calls with the formatted message.
+/// What the C shim `logger.c` calls with the formatted message.
 type LogSink =
     unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
 
@@ -23,8 +21,9 @@ struct HostEnvironment {
 }
 
 unsafe extern "C" {
-    /// The variadic logger of `src/host/logger.c` (stable Rust cannot define one).
-    fn sfmu_host_logger(
+    /// The variadic logger of `logger.c` (stable Rust cannot define one). It expects the
+    /// `componentEnvironment` of [`Callbacks`].
+    pub fn sfmu_host_logger(
         environment: *mut c_void,
         instance_name: *const c_char,
         status: c_int,
@@ -155,7 +154,8 @@ impl Callbacks {
             sink_data: &*log as *const Log as *mut c_void,
         });
         let functions = Box::new(fmi2CallbackFunctions {
-            logger: (set != CallbackSet::NullLogger).then_some(sfmu_host_logger as LoggerCallback),
+            logger: (set != CallbackSet::NullLogger)
+                .then_some(sfmu_host_logger as fmi2CallbackLogger),
             allocateMemory: (set != CallbackSet::NullMemory).then_some(allocate as _),
             freeMemory: (set != CallbackSet::NullMemory).then_some(release as _),
             stepFinished: None,

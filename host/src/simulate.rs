@@ -1,8 +1,8 @@
 //! The normal Co-Simulation calling sequence in one call, with the results as a table.
 
 use super::{Fmu, HostError, Instance, Status};
-use crate::model_description::VariableType;
 use std::path::Path;
+use suspension_fmu::model_description::VariableType;
 
 /// Input values over time.
 pub enum Inputs<'a> {

@@ -1,9 +1,9 @@
 //! `suspension-fmu mbs ...`: simulate a mechanism file and write a CSV.
-use crate::mbs::body::rxyz_angles;
-use crate::mbs::file::MechanismFile;
-use crate::mbs::system::System;
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
+use suspension_fmu::mbs::body::rxyz_angles;
+use suspension_fmu::mbs::file::MechanismFile;
+use suspension_fmu::mbs::system::System;
 
 /// Subcommands of `suspension-fmu mbs`.
 #[derive(Debug, clap::Subcommand)]
@@ -104,7 +104,7 @@ fn record(system: &System, row: &mut Vec<f64>) {
     row.push(system.time());
     for s in system.states().as_slice() {
         let angles = rxyz_angles(s.rotation());
-        let rates = crate::mbs::body::rxyz_rates(&angles, &s.angular_velocity());
+        let rates = suspension_fmu::mbs::body::rxyz_rates(&angles, &s.angular_velocity());
         for v in [
             s.position(),
             angles,

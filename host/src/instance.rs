@@ -1,12 +1,16 @@
 //! One FMU instance: every instance function of FMI 2.0 CS as a method. Any call order is
 //! accepted (conformance tests make illegal calls on purpose); each returns the FMU's status.
+//!
+//! `unsafe` is allowed in this module: each method calls the FMU through its C function
+//! pointer, and an instance may move between threads (FMI 2.0 allows it).
 
-use super::api::{FmuStatePtr, c_text};
+use super::api::c_text;
 use super::callbacks::{Callbacks, Log, LogRecord};
 use super::fmu::Loaded;
 use super::{HostError, Status};
 use std::ffi::{CString, c_char, c_int, c_uint, c_void};
 use std::sync::Arc;
+use suspension_fmu::abi;
 
 /// `fmi2StatusKind`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -22,10 +26,10 @@ pub enum StatusKind {
 impl StatusKind {
     fn raw(self) -> c_uint {
         match self {
-            StatusKind::DoStepStatus => 0,
-            StatusKind::PendingStatus => 1,
-            StatusKind::LastSuccessfulTime => 2,
-            StatusKind::Terminated => 3,
+            StatusKind::DoStepStatus => abi::fmi2DoStepStatus,
+            StatusKind::PendingStatus => abi::fmi2PendingStatus,
+            StatusKind::LastSuccessfulTime => abi::fmi2LastSuccessfulTime,
+            StatusKind::Terminated => abi::fmi2Terminated,
             StatusKind::Raw(raw) => raw,
         }
     }
@@ -34,7 +38,7 @@ impl StatusKind {
 /// An `fmi2FMUstate` handle. It belongs to the instance that made it; the FMU frees it with
 /// the instance (or on [`Instance::free_fmu_state`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct FmuState(FmuStatePtr);
+pub struct FmuState(abi::fmi2FMUstate);
 
 impl Default for FmuState {
     fn default() -> Self {

@@ -1,76 +1,23 @@
-//! The 34 functions of the FMI 2.0 Co-Simulation API, resolved from a loaded shared library.
+//! The 34 functions of the FMI 2.0 Co-Simulation API, resolved from a loaded shared library,
+//! with the types of [`suspension_fmu::abi`].
 //!
-//! Signatures follow `fmi2FunctionTypes.h` with plain C types: `fmi2Real` = double,
-//! `fmi2Integer`/`fmi2Boolean` = int, `fmi2ValueReference` = unsigned int, the enums
-//! (`fmi2Status`, `fmi2Type`, `fmi2StatusKind`) = unsigned int, `size_t` = usize,
-//! `fmi2Component`/`fmi2FMUstate`/`fmi2ComponentEnvironment` = void*.
-#![allow(non_camel_case_types)]
+//! `unsafe` is allowed in this module: loading a binary, resolving its symbols and reading the
+//! C strings its identification functions return.
 
 use super::HostError;
-use super::callbacks::fmi2CallbackFunctions;
-use std::ffi::{c_char, c_int, c_uint, c_void};
-
-pub type Component = *mut c_void;
-pub type FmuStatePtr = *mut c_void;
-
-pub type fmi2GetTypesPlatformTYPE = unsafe extern "C" fn() -> *const c_char;
-pub type fmi2GetVersionTYPE = unsafe extern "C" fn() -> *const c_char;
-pub type fmi2SetDebugLoggingTYPE =
-    unsafe extern "C" fn(Component, c_int, usize, *const *const c_char) -> c_uint;
-pub type fmi2InstantiateTYPE = unsafe extern "C" fn(
-    *const c_char,
-    c_uint,
-    *const c_char,
-    *const c_char,
-    *const fmi2CallbackFunctions,
-    c_int,
-    c_int,
-) -> Component;
-pub type fmi2FreeInstanceTYPE = unsafe extern "C" fn(Component);
-pub type fmi2SetupExperimentTYPE =
-    unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> c_uint;
-pub type fmi2ComponentTYPE = unsafe extern "C" fn(Component) -> c_uint;
-pub type fmi2GetRealTYPE =
-    unsafe extern "C" fn(Component, *const c_uint, usize, *mut f64) -> c_uint;
-pub type fmi2GetIntTYPE =
-    unsafe extern "C" fn(Component, *const c_uint, usize, *mut c_int) -> c_uint;
-pub type fmi2GetStringTYPE =
-    unsafe extern "C" fn(Component, *const c_uint, usize, *mut *const c_char) -> c_uint;
-pub type fmi2SetRealTYPE =
-    unsafe extern "C" fn(Component, *const c_uint, usize, *const f64) -> c_uint;
-pub type fmi2SetIntTYPE =
-    unsafe extern "C" fn(Component, *const c_uint, usize, *const c_int) -> c_uint;
-pub type fmi2SetStringTYPE =
-    unsafe extern "C" fn(Component, *const c_uint, usize, *const *const c_char) -> c_uint;
-pub type fmi2GetFMUstateTYPE = unsafe extern "C" fn(Component, *mut FmuStatePtr) -> c_uint;
-pub type fmi2SetFMUstateTYPE = unsafe extern "C" fn(Component, FmuStatePtr) -> c_uint;
-pub type fmi2FreeFMUstateTYPE = unsafe extern "C" fn(Component, *mut FmuStatePtr) -> c_uint;
-pub type fmi2SerializedFMUstateSizeTYPE =
-    unsafe extern "C" fn(Component, FmuStatePtr, *mut usize) -> c_uint;
-pub type fmi2SerializeFMUstateTYPE =
-    unsafe extern "C" fn(Component, FmuStatePtr, *mut c_char, usize) -> c_uint;
-pub type fmi2DeSerializeFMUstateTYPE =
-    unsafe extern "C" fn(Component, *const c_char, usize, *mut FmuStatePtr) -> c_uint;
-pub type fmi2GetDirectionalDerivativeTYPE = unsafe extern "C" fn(
-    Component,
-    *const c_uint,
-    usize,
-    *const c_uint,
-    usize,
-    *const f64,
-    *mut f64,
-) -> c_uint;
-pub type fmi2SetRealInputDerivativesTYPE =
-    unsafe extern "C" fn(Component, *const c_uint, usize, *const c_int, *const f64) -> c_uint;
-pub type fmi2GetRealOutputDerivativesTYPE =
-    unsafe extern "C" fn(Component, *const c_uint, usize, *const c_int, *mut f64) -> c_uint;
-pub type fmi2DoStepTYPE = unsafe extern "C" fn(Component, f64, f64, c_int) -> c_uint;
-pub type fmi2GetStatusTYPE = unsafe extern "C" fn(Component, c_uint, *mut c_uint) -> c_uint;
-pub type fmi2GetRealStatusTYPE = unsafe extern "C" fn(Component, c_uint, *mut f64) -> c_uint;
-pub type fmi2GetIntegerStatusTYPE = unsafe extern "C" fn(Component, c_uint, *mut c_int) -> c_uint;
-pub type fmi2GetBooleanStatusTYPE = unsafe extern "C" fn(Component, c_uint, *mut c_int) -> c_uint;
-pub type fmi2GetStringStatusTYPE =
-    unsafe extern "C" fn(Component, c_uint, *mut *const c_char) -> c_uint;
+use std::ffi::c_char;
+use suspension_fmu::abi::{
+    fmi2CancelStepTYPE, fmi2DeSerializeFMUstateTYPE, fmi2DoStepTYPE,
+    fmi2EnterInitializationModeTYPE, fmi2ExitInitializationModeTYPE, fmi2FreeFMUstateTYPE,
+    fmi2FreeInstanceTYPE, fmi2GetBooleanStatusTYPE, fmi2GetBooleanTYPE,
+    fmi2GetDirectionalDerivativeTYPE, fmi2GetFMUstateTYPE, fmi2GetIntegerStatusTYPE,
+    fmi2GetIntegerTYPE, fmi2GetRealOutputDerivativesTYPE, fmi2GetRealStatusTYPE, fmi2GetRealTYPE,
+    fmi2GetStatusTYPE, fmi2GetStringStatusTYPE, fmi2GetStringTYPE, fmi2GetTypesPlatformTYPE,
+    fmi2GetVersionTYPE, fmi2InstantiateTYPE, fmi2ResetTYPE, fmi2SerializeFMUstateTYPE,
+    fmi2SerializedFMUstateSizeTYPE, fmi2SetBooleanTYPE, fmi2SetDebugLoggingTYPE,
+    fmi2SetFMUstateTYPE, fmi2SetIntegerTYPE, fmi2SetRealInputDerivativesTYPE, fmi2SetRealTYPE,
+    fmi2SetStringTYPE, fmi2SetupExperimentTYPE, fmi2TerminateTYPE,
+};
 
 /// Every FMI 2.0 Co-Simulation function of one loaded binary, plus the library that keeps
 /// the pointers valid (dropped last).
@@ -81,17 +28,17 @@ pub struct Api {
     pub instantiate: fmi2InstantiateTYPE,
     pub free_instance: fmi2FreeInstanceTYPE,
     pub setup_experiment: fmi2SetupExperimentTYPE,
-    pub enter_initialization_mode: fmi2ComponentTYPE,
-    pub exit_initialization_mode: fmi2ComponentTYPE,
-    pub terminate: fmi2ComponentTYPE,
-    pub reset: fmi2ComponentTYPE,
+    pub enter_initialization_mode: fmi2EnterInitializationModeTYPE,
+    pub exit_initialization_mode: fmi2ExitInitializationModeTYPE,
+    pub terminate: fmi2TerminateTYPE,
+    pub reset: fmi2ResetTYPE,
     pub get_real: fmi2GetRealTYPE,
-    pub get_integer: fmi2GetIntTYPE,
-    pub get_boolean: fmi2GetIntTYPE,
+    pub get_integer: fmi2GetIntegerTYPE,
+    pub get_boolean: fmi2GetBooleanTYPE,
     pub get_string: fmi2GetStringTYPE,
     pub set_real: fmi2SetRealTYPE,
-    pub set_integer: fmi2SetIntTYPE,
-    pub set_boolean: fmi2SetIntTYPE,
+    pub set_integer: fmi2SetIntegerTYPE,
+    pub set_boolean: fmi2SetBooleanTYPE,
     pub set_string: fmi2SetStringTYPE,
     pub get_fmu_state: fmi2GetFMUstateTYPE,
     pub set_fmu_state: fmi2SetFMUstateTYPE,
@@ -103,7 +50,7 @@ pub struct Api {
     pub set_real_input_derivatives: fmi2SetRealInputDerivativesTYPE,
     pub get_real_output_derivatives: fmi2GetRealOutputDerivativesTYPE,
     pub do_step: fmi2DoStepTYPE,
-    pub cancel_step: fmi2ComponentTYPE,
+    pub cancel_step: fmi2CancelStepTYPE,
     pub get_status: fmi2GetStatusTYPE,
     pub get_real_status: fmi2GetRealStatusTYPE,
     pub get_integer_status: fmi2GetIntegerStatusTYPE,
