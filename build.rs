@@ -66,6 +66,13 @@ fn generate(file: &Path) -> Result<String, String> {
             "modelName and modelIdentifier must both be the file name \"{stem}\""
         ));
     }
+    if !cs.can_not_use_memory_management_functions {
+        return Err(
+            "canNotUseMemoryManagementFunctions must be \"true\": the library never calls \
+             allocateMemory/freeMemory and fmi2Instantiate accepts NULL for them"
+                .to_string(),
+        );
+    }
     if md.has_model_exchange {
         return Err("this library exports Co-Simulation only; remove <ModelExchange>".to_string());
     }

@@ -97,6 +97,8 @@ pub struct CoSimulation {
     pub can_serialize_fmu_state: bool,
     pub provides_directional_derivative: bool,
     pub can_be_instantiated_only_once_per_process: bool,
+    /// The FMU never calls allocateMemory/freeMemory, so a host may pass NULL for them.
+    pub can_not_use_memory_management_functions: bool,
 }
 
 /// `<DefaultExperiment>`.
@@ -564,6 +566,9 @@ impl<'a> Parser<'a> {
                     provides_directional_derivative: flag("providesDirectionalDerivative"),
                     can_be_instantiated_only_once_per_process: flag(
                         "canBeInstantiatedOnlyOncePerProcess",
+                    ),
+                    can_not_use_memory_management_functions: flag(
+                        "canNotUseMemoryManagementFunctions",
                     ),
                 })
             }

@@ -344,6 +344,48 @@ fn null_callbacks_or_names_give_null() {
     }
 }
 
+/// FMI 2.0, 2.1.5: with canNotUseMemoryManagementFunctions="true" the FMU does not use
+/// allocateMemory/freeMemory and a host may pass NULL for them. Such an instance runs exactly
+/// like one given calloc/free, without a warning.
+#[test]
+fn null_memory_callbacks_are_accepted_as_the_description_declares() {
+    for fmu in open_all() {
+        let cs = fmu.description().co_simulation.as_ref().unwrap();
+        assert!(
+            cs.can_not_use_memory_management_functions,
+            "{} must declare canNotUseMemoryManagementFunctions",
+            fmu.model_name()
+        );
+        let mut args = fmu.instantiate_args("no memory callbacks", false);
+        args.callbacks = CallbackSet::NullMemory;
+        let without = fmu.instantiate_raw(&args).unwrap_or_else(|| {
+            panic!(
+                "{}: fmi2Instantiate returned NULL: {:?}",
+                fmu.model_name(),
+                args.log.messages()
+            )
+        });
+        assert_ok(
+            without.setup_experiment(None, start_time(&fmu), Some(stop_time(&fmu))),
+            "fmi2SetupExperiment",
+        );
+        assert_ok(without.enter_initialization_mode(), "enter initialization");
+        assert_ok(without.exit_initialization_mode(), "exit initialization");
+        let with = initialized(&fmu, "calloc and free");
+        let (t0, h) = (start_time(&fmu), step_size(&fmu));
+        let (bits_without, _) = run(&fmu, &without, t0, h, 0, 20);
+        let (bits_with, _) = run(&fmu, &with, t0, h, 0, 20);
+        assert_eq!(bits_without, bits_with, "{}", fmu.model_name());
+        assert_ok(without.terminate(), "fmi2Terminate");
+        let complaints: Vec<_> = without
+            .log()
+            .into_iter()
+            .filter(|r| r.status != Status::Ok)
+            .collect();
+        assert!(complaints.is_empty(), "{complaints:?}");
+    }
+}
+
 /// Every spelling of the resource location instantiates and simulates without warnings.
 #[test]
 fn every_resource_location_spelling_instantiates() {

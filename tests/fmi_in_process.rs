@@ -62,16 +62,6 @@ extern "C" fn ignore_messages(
 ) {
 }
 
-unsafe extern "C" fn allocate(n: usize, size: usize) -> *mut c_void {
-    // SAFETY: plain calloc.
-    unsafe { libc::calloc(n, size) }
-}
-
-unsafe extern "C" fn release(p: *mut c_void) {
-    // SAFETY: p came from calloc.
-    unsafe { libc::free(p) }
-}
-
 struct Host {
     _env: Box<HostEnvironment>,
     callbacks: Box<fmi2CallbackFunctions>,
@@ -89,8 +79,9 @@ impl Host {
         let callbacks = Box::new(fmi2CallbackFunctions {
             // The host crate's variadic logger shim, with an environment of its layout.
             logger: Some(sfmu_host_logger),
-            allocateMemory: Some(allocate),
-            freeMemory: Some(release),
+            // The FMUs declare canNotUseMemoryManagementFunctions: NULL is allowed.
+            allocateMemory: None,
+            freeMemory: None,
             stepFinished: None,
             componentEnvironment: (&mut *env as *mut HostEnvironment).cast(),
         });

@@ -263,11 +263,9 @@ fn instantiate_checked(
     if functions.logger.is_none() {
         return std::ptr::null_mut();
     }
-    if functions.allocateMemory.is_none() || functions.freeMemory.is_none() {
-        return fail(
-            "the callbacks allocateMemory and freeMemory are required (FMI 2.0, 2.1.5)".to_string(),
-        );
-    }
+    // allocateMemory and freeMemory may be NULL: this library never calls them, and every
+    // model declares canNotUseMemoryManagementFunctions="true" (build.rs checks it), for which
+    // the standard lets a host pass NULL (FMI 2.0, 2.1.5).
     if name.is_empty() {
         return fail("instanceName must be a non-empty string".to_string());
     }
