@@ -11,7 +11,7 @@
 #[allow(dead_code)]
 mod model_description;
 
-use model_description::{ModelDescription, ScalarVariable, VariableType};
+use model_description::{ModelDescription, ScalarVariable, Unknown, VariableType};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -135,13 +135,39 @@ fn generate(file: &Path) -> Result<String, String> {
     writeln!(
         w,
         "pub static INFO: crate::fmi::ModelInfo = crate::fmi::ModelInfo {{ model_name: MODEL_NAME, model_identifier: {:?}, \
-         guid: GUID, xml: include_str!({:?}), variables: &VARIABLES, index_of: variable_index, log_categories: &[{}] }};",
+         guid: GUID, xml: include_str!({:?}), variables: &VARIABLES, index_of: variable_index, log_categories: &[{}], \
+         outputs: {}, initial_unknowns: {} }};",
         cs.model_identifier,
         file.display().to_string(),
-        categories.join(", ")
+        categories.join(", "),
+        real_unknowns(&md, &md.outputs),
+        real_unknowns(&md, &md.initial_unknowns),
     )
     .ok();
     Ok(code)
+}
+
+/// The Real unknowns of a ModelStructure section with their Real dependencies, by value
+/// reference (the indices were checked to be in range), as a Rust slice of `UnknownInfo`.
+fn real_unknowns(md: &ModelDescription, unknowns: &[Unknown]) -> String {
+    let real = |index: usize| {
+        let v = &md.variables[index - 1];
+        (v.variable_type == VariableType::Real).then_some(v.value_reference)
+    };
+    let items: Vec<String> = unknowns
+        .iter()
+        .filter_map(|u| {
+            let vr = real(u.index)?;
+            let dependencies = u.dependencies.as_ref().map_or("None".to_string(), |d| {
+                let vrs: Vec<String> = d.iter().filter_map(|&i| real(i)).map(|r| r.to_string()).collect();
+                format!("Some(&[{}])", vrs.join(", "))
+            });
+            Some(format!(
+                "crate::fmi::model::UnknownInfo {{ value_reference: {vr}, dependencies: {dependencies} }}"
+            ))
+        })
+        .collect();
+    format!("&[{}]", items.join(", "))
 }
 
 /// `rattle_velocity` -> `RattleVelocity`; other characters separate words.

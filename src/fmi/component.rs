@@ -12,6 +12,8 @@ use crate::model_description::Causality;
 use std::any::Any;
 use std::sync::atomic::{AtomicU64, Ordering};
 
+mod derivatives;
+
 /// Two communication points closer than this (relative to max(1, |t|)) are the same point.
 /// Hosts accumulate `t += h`; this absorbs their rounding without hiding a skipped step.
 const TIME_TOLERANCE: f64 = 1e-9;
@@ -573,57 +575,6 @@ impl Component {
                 "fmi2GetBooleanStatus: {other:?} is not a Boolean status"
             ))),
         }
-    }
-
-    // ----- derivatives --------------------------------------------------------------------
-
-    /// dv_unknown = J dv_known with J the partial derivatives of the unknowns (outputs) with
-    /// respect to the knowns (inputs).
-    pub fn directional_derivative(
-        &mut self,
-        unknowns: &[u32],
-        knowns: &[u32],
-        dv_known: &[f64],
-        dv_unknown: &mut [f64],
-    ) -> FmiResult {
-        const F: &str = "fmi2GetDirectionalDerivative";
-        for &vr in unknowns {
-            let v = self.lookup(F, VariableKind::Real, vr)?;
-            if v.causality != Causality::Output {
-                return Err(FmiError::error(format!(
-                    "{F}: unknown \"{}\" is not an output",
-                    v.name
-                )));
-            }
-        }
-        for (&vr, &dv) in knowns.iter().zip(dv_known) {
-            let v = self.lookup(F, VariableKind::Real, vr)?;
-            if v.causality != Causality::Input {
-                return Err(FmiError::error(format!(
-                    "{F}: known \"{}\" is not an input",
-                    v.name
-                )));
-            }
-            if !dv.is_finite() {
-                return Err(FmiError::error(format!(
-                    "{F}: seed {dv} for \"{}\" is not finite",
-                    v.name
-                )));
-            }
-        }
-        self.refresh();
-        for (&unknown, slot) in unknowns.iter().zip(dv_unknown.iter_mut()) {
-            let mut sum = 0.0;
-            for (&known, &dv) in knowns.iter().zip(dv_known) {
-                sum += self
-                    .model
-                    .partial_derivative(unknown, known)
-                    .map_err(|e| FmiError::error(format!("{F}: {e}")))?
-                    * dv;
-            }
-            *slot = sum;
-        }
-        Ok(())
     }
 
     // ----- FMU states ---------------------------------------------------------------------

@@ -85,6 +85,26 @@ pub struct ModelInfo {
     pub index_of: fn(VariableKind, u32) -> Option<usize>,
     /// The log categories declared in the model description.
     pub log_categories: &'static [&'static str],
+    /// `ModelStructure/Outputs`: the unknowns of Step Mode.
+    pub outputs: &'static [UnknownInfo],
+    /// `ModelStructure/InitialUnknowns`: the unknowns of Initialization Mode.
+    pub initial_unknowns: &'static [UnknownInfo],
+}
+
+/// A Real unknown of the model structure and the Real knowns it depends on, by value reference.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct UnknownInfo {
+    pub value_reference: u32,
+    /// `None`: the description lists no dependencies, which means it may depend on every known.
+    pub dependencies: Option<&'static [u32]>,
+}
+
+impl UnknownInfo {
+    /// May this unknown depend on `known`? Where the description says no, the partial
+    /// derivative is zero.
+    pub fn depends_on(&self, known: u32) -> bool {
+        self.dependencies.is_none_or(|d| d.contains(&known))
+    }
 }
 
 impl ModelInfo {
@@ -276,7 +296,10 @@ pub trait Model: Clone + Send + 'static {
     fn write_state(&self, out: &mut StateWriter);
     fn read_state(&mut self, input: &mut StateReader) -> Result<(), StateError>;
 
-    /// The partial derivative d unknown / d known at the current point.
+    /// The partial derivative d unknown / d known at the current point. The layer asks only
+    /// for the pairs the model structure lists as dependencies (an absent list: every known):
+    /// in Initialization Mode an initial unknown with respect to an input or a parameter,
+    /// after it an output with respect to an input.
     fn partial_derivative(
         &self,
         unknown: Self::Real,

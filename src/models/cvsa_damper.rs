@@ -266,6 +266,8 @@ impl Model for CvsaDamper {
         Ok(())
     }
 
+    /// Exact partial derivatives of the outputs with respect to the inputs and the parameters
+    /// (every dependency the model structure lists, and the zeros between).
     fn partial_derivative(&self, unknown: Real, known: Real) -> Result<f64, ModelError> {
         let (i, v, x, f_req) = (
             self.current,
@@ -273,35 +275,104 @@ impl Model for CvsaDamper {
             self.extension,
             self.force_request,
         );
-        let inputs_only = || ModelError::Unsupported {
-            function: "fmi2GetDirectionalDerivative for a non-input known",
-        };
-        Ok(match (unknown, known) {
-            (Real::Force, Real::RattleExtension) => self.stops.force_derivative(x),
-            (Real::Force, Real::RattleVelocity) => self.map.force_velocity_derivative(i, v),
-            (Real::Force, Real::Current) => self.map.force_current_derivative(i, v),
-            (Real::PowerDissipated, Real::RattleVelocity) => {
-                self.map.force(i, v) + v * self.map.force_velocity_derivative(i, v)
-            }
-            (Real::PowerDissipated, Real::Current) => v * self.map.force_current_derivative(i, v),
-            (Real::CurrentForRequest, Real::ForceRequest) => {
-                self.map.current_for_force_derivatives(f_req, v).0
-            }
-            (Real::CurrentForRequest, Real::RattleVelocity) => {
-                self.map.current_for_force_derivatives(f_req, v).1
-            }
-            (Real::CurrentApplied, Real::Current) => {
-                if (self.map.current_min..self.map.current_max).contains(&i) {
-                    1.0
-                } else {
-                    0.0
+        let (map, stops) = (&self.map, &self.stops);
+        let known = Known::of(known).ok_or(ModelError::Unsupported {
+            function: "fmi2GetDirectionalDerivative with respect to an output",
+        })?;
+        Ok(match unknown {
+            Real::Force => match known {
+                Known::Extension => stops.force_derivative(x),
+                Known::Velocity => map.force_velocity_derivative(i, v),
+                Known::Current => map.force_current_derivative(i, v),
+                Known::ForceRequest => 0.0,
+                Known::Map(of) => of(&map.force_coefficient_derivatives(i, v)),
+                Known::Stops(of) => of(&stops.force_coefficient_derivatives(x)),
+            },
+            Real::PowerDissipated => match known {
+                Known::Velocity => map.force(i, v) + v * map.force_velocity_derivative(i, v),
+                Known::Current => v * map.force_current_derivative(i, v),
+                Known::Map(of) => v * of(&map.force_coefficient_derivatives(i, v)),
+                Known::Extension | Known::ForceRequest | Known::Stops(_) => 0.0,
+            },
+            Real::CurrentForRequest => match known {
+                Known::ForceRequest => map.current_for_force_derivatives(f_req, v).0,
+                Known::Velocity => map.current_for_force_derivatives(f_req, v).1,
+                Known::Map(of) => of(&map.current_for_force_coefficient_derivatives(f_req, v)),
+                Known::Extension | Known::Current | Known::Stops(_) => 0.0,
+            },
+            Real::CurrentApplied => match known {
+                Known::Current => {
+                    if (map.current_min..map.current_max).contains(&i) {
+                        1.0
+                    } else {
+                        0.0
+                    }
                 }
+                Known::Map(of) => of(&map.saturate_coefficient_derivatives(i)),
+                Known::Extension | Known::Velocity | Known::ForceRequest | Known::Stops(_) => 0.0,
+            },
+            Real::RattleExtension
+            | Real::RattleVelocity
+            | Real::Current
+            | Real::ForceRequest
+            | Real::KneeForceSoft
+            | Real::KneeForceHard
+            | Real::SlopeSoft
+            | Real::SlopeHard
+            | Real::KneeVelocity
+            | Real::CompressionRatio
+            | Real::CurrentMin
+            | Real::CurrentMax
+            | Real::VelocityRegularisation
+            | Real::StrokeRebound
+            | Real::StrokeCompression
+            | Real::EndStopStiffness => {
+                return Err(ModelError::Unsupported {
+                    function: "fmi2GetDirectionalDerivative of a variable that is not an output",
+                });
             }
-            (
-                _,
-                Real::RattleExtension | Real::RattleVelocity | Real::Current | Real::ForceRequest,
-            ) => 0.0,
-            _ => return Err(inputs_only()),
+        })
+    }
+}
+
+/// What a known is to the damper's derivatives: an input, or a coefficient of the map or of the
+/// end stops (with the field of a gradient that holds its derivative).
+#[derive(Clone, Copy)]
+enum Known {
+    Extension,
+    Velocity,
+    Current,
+    ForceRequest,
+    Map(fn(&CvsaMap) -> f64),
+    Stops(fn(&EndStops) -> f64),
+}
+
+impl Known {
+    /// `None` for the outputs, which are never knowns.
+    fn of(vr: Real) -> Option<Known> {
+        Some(match vr {
+            Real::RattleExtension => Known::Extension,
+            Real::RattleVelocity => Known::Velocity,
+            Real::Current => Known::Current,
+            Real::ForceRequest => Known::ForceRequest,
+            Real::KneeForceSoft => Known::Map(|g| g.knee_force_soft),
+            Real::KneeForceHard => Known::Map(|g| g.knee_force_hard),
+            Real::SlopeSoft => Known::Map(|g| g.slope_soft),
+            Real::SlopeHard => Known::Map(|g| g.slope_hard),
+            Real::KneeVelocity => Known::Map(|g| g.knee_velocity),
+            Real::CompressionRatio => Known::Map(|g| g.compression_ratio),
+            Real::CurrentMin => Known::Map(|g| g.current_min),
+            Real::CurrentMax => Known::Map(|g| g.current_max),
+            Real::VelocityRegularisation => Known::Map(|g| g.velocity_regularisation),
+            Real::StrokeRebound => Known::Stops(|g| g.rebound),
+            Real::StrokeCompression => Known::Stops(|g| g.compression),
+            Real::EndStopStiffness => Known::Stops(|g| g.stiffness),
+            Real::Force
+            | Real::CurrentForRequest
+            | Real::PowerDissipated
+            | Real::CurrentApplied => {
+                return None;
+            }
         })
     }
 }

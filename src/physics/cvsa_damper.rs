@@ -9,6 +9,9 @@
 //! v is the rattle velocity, positive in rebound (extension); F resists the motion and has the
 //! sign of v. The map is affine in u, so the inverse is closed-form; near v = 0 it uses
 //! v_reg = sign(v) max(|v|, v_eps), because there the force does not depend on the current.
+//!
+//! Derivatives with respect to the coefficients come as a `CvsaMap` (or `EndStops`) whose
+//! every field holds the partial derivative with respect to that coefficient.
 
 /// The coefficients of the map.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -89,10 +92,23 @@ impl CvsaMap {
         (1.0 - t * t) / self.knee_velocity
     }
 
+    /// dT/dv_k of T = tanh(v / v_k).
+    fn knee_shape_knee_velocity_derivative(&self, velocity: f64) -> f64 {
+        let t = self.knee_shape(velocity);
+        -(1.0 - t * t) * velocity / (self.knee_velocity * self.knee_velocity)
+    }
+
+    /// (F_k(u), c_h(u)).
+    fn knee_and_slope(&self, u: f64) -> (f64, f64) {
+        (
+            self.knee_force_soft + (self.knee_force_hard - self.knee_force_soft) * u,
+            self.slope_soft + (self.slope_hard - self.slope_soft) * u,
+        )
+    }
+
     /// Force at u for velocity v: s(v) [F_k(u) T + c_h(u) v].
     fn force_at(&self, u: f64, velocity: f64) -> f64 {
-        let knee = self.knee_force_soft + (self.knee_force_hard - self.knee_force_soft) * u;
-        let slope = self.slope_soft + (self.slope_hard - self.slope_soft) * u;
+        let (knee, slope) = self.knee_and_slope(u);
         self.side_scale(velocity) * (knee * self.knee_shape(velocity) + slope * velocity)
     }
 
@@ -103,9 +119,7 @@ impl CvsaMap {
 
     /// dg/dv at (i, v).
     pub fn force_velocity_derivative(&self, current: f64, velocity: f64) -> f64 {
-        let u = self.normalised_current(current);
-        let knee = self.knee_force_soft + (self.knee_force_hard - self.knee_force_soft) * u;
-        let slope = self.slope_soft + (self.slope_hard - self.slope_soft) * u;
+        let (knee, slope) = self.knee_and_slope(self.normalised_current(current));
         self.side_scale(velocity) * (knee * self.knee_shape_derivative(velocity) + slope)
     }
 
@@ -117,6 +131,70 @@ impl CvsaMap {
         let per_u = (self.knee_force_hard - self.knee_force_soft) * self.knee_shape(velocity)
             + (self.slope_hard - self.slope_soft) * velocity;
         self.side_scale(velocity) * per_u / self.current_span()
+    }
+
+    /// Every coefficient zero: a gradient to fill in.
+    const ZERO: CvsaMap = CvsaMap {
+        knee_force_soft: 0.0,
+        knee_force_hard: 0.0,
+        slope_soft: 0.0,
+        slope_hard: 0.0,
+        knee_velocity: 0.0,
+        compression_ratio: 0.0,
+        current_min: 0.0,
+        current_max: 0.0,
+        velocity_regularisation: 0.0,
+    };
+
+    /// ∂g/∂θ at (i, v) for every coefficient θ. Inside the current range
+    /// ∂u/∂i_min = (u - 1)/(i_max - i_min) and ∂u/∂i_max = -u/(i_max - i_min); where the current
+    /// saturates u is 0 or 1 whatever the bounds. g does not depend on v_eps.
+    pub fn force_coefficient_derivatives(&self, current: f64, velocity: f64) -> CvsaMap {
+        let u = self.normalised_current(current);
+        let (knee, slope) = self.knee_and_slope(u);
+        let s = self.side_scale(velocity);
+        let t = self.knee_shape(velocity);
+        let d_force_d_u = s
+            * ((self.knee_force_hard - self.knee_force_soft) * t
+                + (self.slope_hard - self.slope_soft) * velocity);
+        let (du_d_min, du_d_max) = if current <= self.current_min || current >= self.current_max {
+            (0.0, 0.0)
+        } else {
+            ((u - 1.0) / self.current_span(), -u / self.current_span())
+        };
+        CvsaMap {
+            knee_force_soft: s * (1.0 - u) * t,
+            knee_force_hard: s * u * t,
+            slope_soft: s * (1.0 - u) * velocity,
+            slope_hard: s * u * velocity,
+            knee_velocity: s * knee * self.knee_shape_knee_velocity_derivative(velocity),
+            compression_ratio: if velocity >= 0.0 {
+                0.0
+            } else {
+                knee * t + slope * velocity
+            },
+            current_min: d_force_d_u * du_d_min,
+            current_max: d_force_d_u * du_d_max,
+            velocity_regularisation: 0.0,
+        }
+    }
+
+    /// ∂sat(i)/∂θ: the saturated current moves with the bound it sits on (the convention of
+    /// d sat/di = 1 on [i_min, i_max)).
+    pub fn saturate_coefficient_derivatives(&self, current: f64) -> CvsaMap {
+        if current < self.current_min {
+            CvsaMap {
+                current_min: 1.0,
+                ..Self::ZERO
+            }
+        } else if current >= self.current_max {
+            CvsaMap {
+                current_max: 1.0,
+                ..Self::ZERO
+            }
+        } else {
+            Self::ZERO
+        }
     }
 
     /// v_reg = sign(v) max(|v|, v_eps), with sign(0) = +1.
@@ -182,6 +260,67 @@ impl CvsaMap {
             self.current_span() * du_dv_reg * dv_reg_dv,
         )
     }
+
+    /// ∂g⁻¹/∂θ at (F, v) for every coefficient θ. Where the request is not dissipative or
+    /// needs u <= 0, g⁻¹ = i_min; where it needs u >= 1, g⁻¹ = i_max. Between,
+    /// g⁻¹ = i_min + (i_max - i_min) u with u = N/D, N = F/s - F_k0 T - c_h0 v_reg,
+    /// D = (F_k1 - F_k0) T + (c_h1 - c_h0) v_reg, so ∂u/∂θ = (∂N/∂θ - u ∂D/∂θ)/D; v_reg
+    /// moves with v_eps (by sign(v)) inside the regularisation band only.
+    pub fn current_for_force_coefficient_derivatives(&self, force: f64, velocity: f64) -> CvsaMap {
+        let at_bound = |min: f64, max: f64| CvsaMap {
+            current_min: min,
+            current_max: max,
+            ..Self::ZERO
+        };
+        let Some((u, v)) = self.inverse_u(force, velocity) else {
+            return at_bound(1.0, 0.0);
+        };
+        if u <= 0.0 {
+            return at_bound(1.0, 0.0);
+        }
+        if u >= 1.0 {
+            return at_bound(0.0, 1.0);
+        }
+        let s = self.side_scale(v);
+        let t = self.knee_shape(v);
+        let dt_dv = self.knee_shape_derivative(v);
+        let dk = self.knee_force_hard - self.knee_force_soft;
+        let dc = self.slope_hard - self.slope_soft;
+        let denominator = dk * t + dc * v;
+        let span = self.current_span();
+        // span ∂u/∂θ from ∂N/∂θ and ∂D/∂θ.
+        let d_current = |d_numerator: f64, d_denominator: f64| {
+            span * (d_numerator - u * d_denominator) / denominator
+        };
+        let dt_d_knee_velocity = self.knee_shape_knee_velocity_derivative(v);
+        let dv_reg_d_eps = if velocity.abs() < self.velocity_regularisation {
+            v.signum()
+        } else {
+            0.0
+        };
+        CvsaMap {
+            knee_force_soft: d_current(-t, -t),
+            knee_force_hard: d_current(0.0, t),
+            slope_soft: d_current(-v, -v),
+            slope_hard: d_current(0.0, v),
+            knee_velocity: d_current(
+                -self.knee_force_soft * dt_d_knee_velocity,
+                dk * dt_d_knee_velocity,
+            ),
+            compression_ratio: if v >= 0.0 {
+                0.0
+            } else {
+                d_current(-force / (s * s), 0.0)
+            },
+            current_min: 1.0 - u,
+            current_max: u,
+            velocity_regularisation: dv_reg_d_eps
+                * d_current(
+                    -self.knee_force_soft * dt_dv - self.slope_soft,
+                    dk * dt_dv + dc,
+                ),
+        }
+    }
 }
 
 impl EndStops {
@@ -193,6 +332,29 @@ impl EndStops {
             self.stiffness * (extension + self.compression)
         } else {
             0.0
+        }
+    }
+
+    /// ∂F/∂(rebound, compression, stiffness) at `extension`, each in its field.
+    pub fn force_coefficient_derivatives(&self, extension: f64) -> EndStops {
+        if extension > self.rebound {
+            EndStops {
+                rebound: -self.stiffness,
+                compression: 0.0,
+                stiffness: extension - self.rebound,
+            }
+        } else if extension < -self.compression {
+            EndStops {
+                rebound: 0.0,
+                compression: self.stiffness,
+                stiffness: extension + self.compression,
+            }
+        } else {
+            EndStops {
+                rebound: 0.0,
+                compression: 0.0,
+                stiffness: 0.0,
+            }
         }
     }
 
