@@ -1,16 +1,19 @@
 //! The shared library every FMU ships is the FMU and nothing else:
 //! - the root package's normal dependency graph (what links into the .so) holds none of the
 //!   host's, packer's or command line's crates (`cargo metadata`);
-//! - each packed FMU binary exports exactly the 34 functions of FMI 2.0 Co-Simulation and
-//!   needs nothing beyond the C runtime: its DT_NEEDED entries are libc, libm, libgcc_s and
-//!   the dynamic loader, every symbol it imports comes from glibc or libgcc (versioned, or one
-//!   of the C runtime's weak hooks), and none is the dynamic loader's API (binutils' readelf/nm).
+//! - each packed FMU binary exports exactly the 34 functions of FMI 2.0 Co-Simulation
+//!   (`abi::FUNCTION_NAMES`; tests/python/test_c_header.py checks the header against the
+//!   standard's own `fmi2Functions.h`) and needs nothing beyond the C runtime: its DT_NEEDED
+//!   entries are libc, libm, libgcc_s and the dynamic loader, every symbol it imports comes
+//!   from glibc or libgcc (versioned, or one of the C runtime's weak hooks), and none is the
+//!   dynamic loader's API (binutils' readelf/nm).
 
 mod common;
 
 use serde::Deserialize;
 use std::collections::{BTreeSet, HashMap};
 use std::process::Command;
+use suspension_fmu::abi::FUNCTION_NAMES;
 use suspension_fmu_host::Fmu;
 
 /// The crates of the host package that must never reach the shared library.
@@ -141,44 +144,6 @@ fn the_fmu_library_links_none_of_the_host_crates() {
     }
 }
 
-/// The functions of FMI 2.0 Co-Simulation, in the order of the standard's `fmi2Functions.h`.
-const FMI2_CS_FUNCTIONS: [&str; 34] = [
-    "fmi2GetTypesPlatform",
-    "fmi2GetVersion",
-    "fmi2SetDebugLogging",
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2Reset",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2GetString",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2SetString",
-    "fmi2GetFMUstate",
-    "fmi2SetFMUstate",
-    "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize",
-    "fmi2SerializeFMUstate",
-    "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives",
-    "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep",
-    "fmi2CancelStep",
-    "fmi2GetStatus",
-    "fmi2GetRealStatus",
-    "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus",
-    "fmi2GetStringStatus",
-];
-
 /// The libraries of the C runtime (DT_NEEDED names).
 fn is_c_runtime(library: &str) -> bool {
     ["libc.so.6", "libm.so.6", "libgcc_s.so.1"].contains(&library)
@@ -236,7 +201,7 @@ fn each_fmu_binary_exports_the_fmi2_api_and_needs_only_the_c_runtime() {
             .into_iter()
             .map(|(_, name, _)| name)
             .collect();
-        let expected: BTreeSet<String> = FMI2_CS_FUNCTIONS.iter().map(|f| f.to_string()).collect();
+        let expected: BTreeSet<String> = FUNCTION_NAMES.iter().map(|f| f.to_string()).collect();
         assert_eq!(exported, expected, "{identifier}.so: exported symbols");
 
         let dynamic = binutils("readelf", &["-d", "-W"], &binary);

@@ -6,7 +6,8 @@ mod common;
 use common::*;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use suspension_fmu_host::{Fmu, HostError, api::FUNCTION_NAMES};
+use suspension_fmu::abi::FUNCTION_NAMES;
+use suspension_fmu_host::{Fmu, HostError};
 
 /// A zip at `path` with these (name, content) entries.
 fn write_zip(path: &Path, entries: &[(&str, &[u8])]) {
