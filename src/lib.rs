@@ -10,6 +10,7 @@
 //!   It knows nothing of cars.
 //! - [`physics`]: damper maps, hydraulics, ... (no FMI in it).
 //! - [`mbs`]: the rigid multibody engine in the Newton-Euler augmented formulation (no FMI in it).
+//! - [`vehicle`]: corners and cars on the engine, the vehicle force elements and roads (no FMI).
 //! - [`models`]: one file per FMU model, binding physics to its model description; the registry.
 //! - [`exports`]: `fmi2Instantiate`, which hands the registry to the FMI layer.
 //!
@@ -25,3 +26,4 @@ pub mod mbs;
 pub mod model_description;
 pub mod models;
 pub mod physics;
+pub mod vehicle;
