@@ -32,6 +32,7 @@
     <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
     <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>
     <Unit name="W"><BaseUnit kg="1" m="2" s="-3"/></Unit>
+    <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/></Unit>
     <Unit name="1"/>
   </UnitDefinitions>
 
@@ -71,7 +72,7 @@
     </ScalarVariable>
     <!-- index 5 -->
     <ScalarVariable name="force" valueReference="5" causality="output" variability="continuous" initial="calculated"
-        description="Damper force resisting the motion: positive (tension) in rebound, negative in compression; includes the end stops">
+        description="Damper force resisting the motion: positive (tension) in rebound, negative in compression; includes the end stops, and for the hydraulic model the static gas force on the rod">
       <Real unit="N" nominal="1000.0"/>
     </ScalarVariable>
     <!-- index 6 -->
@@ -81,7 +82,7 @@
     </ScalarVariable>
     <!-- index 7 -->
     <ScalarVariable name="power_dissipated" valueReference="7" causality="output" variability="continuous" initial="calculated"
-        description="Power dissipated by the valve, force * rattle_velocity of the map part (never negative)">
+        description="Power of the valves, (force - end stops - gas force) * rattle_velocity: never negative for the map; for the hydraulic model the chambers' compliance can make it briefly negative, its integral over a cycle is positive">
       <Real unit="W" nominal="100.0"/>
     </ScalarVariable>
     <!-- index 8 -->
@@ -149,6 +150,21 @@
         description="Stiffness of the end stops beyond the stroke limits">
       <Real unit="N/m" start="500000.0" min="0.0" max="1e9"/>
     </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="damper_model" valueReference="200" causality="parameter" variability="fixed"
+        description="Damper physics: 1 the quasi-static map (default); 2 the two-chamber hydraulic damper (rebound and compression chambers, gas reservoir, valves calibrated to the map), whose chamber pressures follow the stroke x + v (t - t_k) inside each step, integrated implicitly">
+      <Integer start="1" min="1" max="2"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="p_rebound" valueReference="9" causality="output" variability="continuous" initial="calculated"
+        description="Rebound chamber pressure of the hydraulic model (damper_model 2); 0 for the map">
+      <Real unit="Pa" nominal="1e6"/>
+    </ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="p_compression" valueReference="10" causality="output" variability="continuous" initial="calculated"
+        description="Compression chamber pressure of the hydraulic model (damper_model 2); 0 for the map">
+      <Real unit="Pa" nominal="1e6"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -157,12 +173,16 @@
       <Unknown index="6" dependencies="2 4" dependenciesKind="dependent dependent"/>
       <Unknown index="7" dependencies="2 3" dependenciesKind="dependent dependent"/>
       <Unknown index="8" dependencies="3" dependenciesKind="dependent"/>
+      <Unknown index="22" dependencies=""/>
+      <Unknown index="23" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="5" dependencies="1 2 3 9 10 11 12 13 14 15 16 18 19 20"/>
       <Unknown index="6" dependencies="2 4 9 10 11 12 13 14 15 16 17"/>
       <Unknown index="7" dependencies="2 3 9 10 11 12 13 14 15 16"/>
       <Unknown index="8" dependencies="3 15 16"/>
+      <Unknown index="22" dependencies="1"/>
+      <Unknown index="23" dependencies="1"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,17 +1,25 @@
-//! `CvsaDamper`: the CVSA damper of "Optimization of mechatronic systems: application to a modern car equipped with a semi-active suspension"
-//! with its inverse, as an FMU.
+//! `CvsaDamper`: the CVSA damper of "Optimization of mechatronic systems: application to a
+//! modern car equipped with a semi-active suspension" with its inverse, as an FMU: the
+//! quasi-static map (`damper_model` 1) or the two-chamber hydraulic damper (2), whose chamber
+//! states are integrated by the engine's L-stable implicit stages inside each fmi2DoStep.
 //! Variables: `modelDescription/CvsaDamper.xml`.
 
 use crate::fmi::logger::Logger;
 use crate::fmi::model::{InstantiationContext, StateError, StateReader, StateWriter};
 use crate::fmi::{Model, ModelError, ModelInfo, StepFailure};
+use crate::mbs::integrator::{ARK3, StiffOde, esdirk_step};
 use crate::physics::cvsa_damper::{CvsaMap, EndStops};
+use crate::physics::hydraulic_damper::{Operating, TwoChamber};
+use crate::vehicle::damper::DamperModel;
 
 /// The value-reference enums and variable table generated from the model description.
 pub mod vars {
     include!(concat!(env!("OUT_DIR"), "/CvsaDamper.rs"));
 }
-use vars::Real;
+use vars::{Integer, Real};
+
+/// Longest internal step of the hydraulic model's chamber states [s].
+const MAX_STEP: f64 = 1e-3;
 
 /// Inputs, parameters and outputs of one damper.
 #[derive(Clone, Debug, PartialEq)]
@@ -26,11 +34,76 @@ pub struct CvsaDamper {
     current_for_request: f64,
     power_dissipated: f64,
     current_applied: f64,
+    model: DamperModel,
+    /// Chamber pressures and gas volume of the hydraulic model.
+    chambers: [f64; 3],
+    /// The chambers follow the motion (after initialisation); before, they sit at their
+    /// steady state of the current extension.
+    running: bool,
+}
+
+/// The hydraulic damper under the motion the inputs prescribe over a step: extension
+/// x + v (t − t_k), velocity v, current held.
+struct Stroke<'a> {
+    damper: &'a TwoChamber,
+    map: &'a CvsaMap,
+    start: f64,
+    extension: f64,
+    velocity: f64,
+    current: f64,
+}
+
+impl Stroke<'_> {
+    fn at(&self, t: f64) -> Operating {
+        Operating {
+            extension: self.extension + self.velocity * (t - self.start),
+            velocity: self.velocity,
+            current: self.current,
+        }
+    }
+}
+
+impl StiffOde for Stroke<'_> {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn rates(&self, t: f64, y: &[f64], out: &mut [f64]) {
+        self.damper.rates(self.map, self.at(t), y, out, None);
+    }
+    fn jacobian(&self, t: f64, y: &[f64], out: &mut [f64]) {
+        let mut r = [0.0; 3];
+        self.damper
+            .rates(self.map, self.at(t), y, &mut r, Some(out));
+    }
+    fn tolerance(&self, k: usize) -> f64 {
+        if k == 2 { 1e-15 } else { 1e-3 }
+    }
 }
 
 impl CvsaDamper {
     /// Number of f64 values in the serialized state (every field).
-    const STATE_LEN: usize = 21;
+    const STATE_LEN: usize = 25;
+
+    /// The reference two-chamber damper (its valves calibrated to the current map).
+    const HYDRAULIC: TwoChamber = TwoChamber::REFERENCE;
+
+    /// Chamber pressure `k` of the hydraulic model, 0 for the map.
+    fn pressure(&self, k: usize) -> f64 {
+        if self.model == DamperModel::Hydraulic {
+            self.chambers[k]
+        } else {
+            0.0
+        }
+    }
+
+    /// The static gas force on the rod of the hydraulic model, 0 for the map.
+    fn gas_force(&self) -> f64 {
+        if self.model == DamperModel::Hydraulic {
+            Self::HYDRAULIC.gas_force(&self.chambers)
+        } else {
+            0.0
+        }
+    }
 
     fn fields(&self) -> [f64; Self::STATE_LEN] {
         let m = &self.map;
@@ -55,7 +128,11 @@ impl CvsaDamper {
             self.current_for_request,
             self.power_dissipated,
             self.current_applied,
-            0.0,
+            f64::from(self.model.index()),
+            self.chambers[0],
+            self.chambers[1],
+            self.chambers[2],
+            f64::from(u8::from(self.running)),
         ]
     }
 }
@@ -88,6 +165,9 @@ impl Model for CvsaDamper {
             current_for_request: 0.3,
             power_dissipated: 0.0,
             current_applied: 0.3,
+            model: DamperModel::Map,
+            chambers: Self::HYDRAULIC.steady_state(0.0),
+            running: false,
         })
     }
 
@@ -101,6 +181,8 @@ impl Model for CvsaDamper {
             Real::CurrentForRequest => self.current_for_request,
             Real::PowerDissipated => self.power_dissipated,
             Real::CurrentApplied => self.current_applied,
+            Real::PRebound => self.pressure(0),
+            Real::PCompression => self.pressure(1),
             Real::KneeForceSoft => self.map.knee_force_soft,
             Real::KneeForceHard => self.map.knee_force_hard,
             Real::SlopeSoft => self.map.slope_soft,
@@ -126,7 +208,9 @@ impl Model for CvsaDamper {
             Real::Force
             | Real::CurrentForRequest
             | Real::PowerDissipated
-            | Real::CurrentApplied => {}
+            | Real::CurrentApplied
+            | Real::PRebound
+            | Real::PCompression => {}
             Real::KneeForceSoft => self.map.knee_force_soft = value,
             Real::KneeForceHard => self.map.knee_force_hard = value,
             Real::SlopeSoft => self.map.slope_soft = value,
@@ -142,11 +226,20 @@ impl Model for CvsaDamper {
         }
     }
 
-    fn get_integer(&self, vr: vars::Integer) -> i32 {
-        match vr {}
+    fn get_integer(&self, vr: Integer) -> i32 {
+        match vr {
+            Integer::DamperModel => self.model.index(),
+        }
     }
-    fn set_integer(&mut self, vr: vars::Integer, _value: i32) {
-        match vr {}
+    fn set_integer(&mut self, vr: Integer, value: i32) {
+        match vr {
+            Integer::DamperModel => {
+                // The layer checked the declared range 1..2.
+                if let Some(model) = DamperModel::from_index(value) {
+                    self.model = model;
+                }
+            }
+        }
     }
     fn get_boolean(&self, vr: vars::Boolean) -> bool {
         match vr {}
@@ -162,9 +255,19 @@ impl Model for CvsaDamper {
     }
 
     fn calculate(&mut self) {
-        let map_force = self.map.force(self.current, self.velocity);
-        self.force = map_force + self.stops.force(self.extension);
-        self.power_dissipated = map_force * self.velocity;
+        let valve_force = match self.model {
+            DamperModel::Hydraulic => {
+                if !self.running {
+                    self.chambers = Self::HYDRAULIC.steady_state(self.extension);
+                }
+                Self::HYDRAULIC.force(self.velocity, &self.chambers)
+                    - Self::HYDRAULIC.gas_force(&self.chambers)
+            }
+            DamperModel::Linear | DamperModel::Map => self.map.force(self.current, self.velocity),
+        };
+        let gas = self.gas_force();
+        self.force = valve_force + gas + self.stops.force(self.extension);
+        self.power_dissipated = valve_force * self.velocity;
         self.current_applied = self.map.saturate(self.current);
         self.current_for_request = self
             .map
@@ -180,11 +283,43 @@ impl Model for CvsaDamper {
                 ),
             });
         }
+        self.running = false;
+        self.calculate();
+        self.running = true;
         Ok(())
     }
 
-    /// Quasi-static: the outputs follow the inputs held over the step.
-    fn do_step(&mut self, _time: f64, _step: f64, logger: &Logger) -> Result<(), StepFailure> {
+    /// The map is quasi-static: the outputs follow the inputs held over the step. The hydraulic
+    /// chambers follow the prescribed stroke x + v (t − t_k) with the current held.
+    fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepFailure> {
+        if self.model == DamperModel::Hydraulic {
+            let stroke = Stroke {
+                damper: &Self::HYDRAULIC,
+                map: &self.map,
+                start: time,
+                extension: self.extension,
+                velocity: self.velocity,
+                current: self.map.saturate(self.current),
+            };
+            let n = (step / MAX_STEP).ceil().max(1.0);
+            let h = step / n;
+            for k in 0..n as usize {
+                esdirk_step(
+                    &stroke,
+                    &ARK3,
+                    time + k as f64 * h,
+                    h,
+                    &mut self.chambers,
+                    30,
+                )
+                .map_err(|e| StepFailure::Error {
+                    reason: format!(
+                        "the chamber pressures did not converge (residual {:e})",
+                        e.residual
+                    ),
+                })?;
+            }
+        }
         self.calculate();
         if self.current != self.current_applied {
             logger.log_with(crate::fmi::Status::Ok, "logModel", || {
@@ -243,8 +378,18 @@ impl Model for CvsaDamper {
             s,
             t,
             u,
-            _,
+            model,
+            p_r,
+            p_c,
+            v_g,
+            running,
         ] = f;
+        let chambers = [p_r, p_c, v_g];
+        if p_r < 0.0 || p_c < 0.0 || v_g <= 0.0 {
+            return Err(StateError(format!(
+                "chamber state {chambers:?} is not physical (pressures >= 0, gas volume > 0)"
+            )));
+        }
         if h >= i {
             return Err(StateError(format!(
                 "current_min {h} A is not below current_max {i} A"
@@ -280,6 +425,15 @@ impl Model for CvsaDamper {
             damper.power_dissipated,
             damper.current_applied,
         ) = (r, s, t, u);
+        damper.model = DamperModel::from_index(model as i32)
+            .filter(|m| *m != DamperModel::Linear && model.fract() == 0.0)
+            .ok_or_else(|| StateError(format!("damper_model = {model} is not 1 or 2")))?;
+        damper.chambers = chambers;
+        damper.running = match running {
+            0.0 => false,
+            1.0 => true,
+            other => return Err(StateError(format!("running flag {other} is not 0 or 1"))),
+        };
         Ok(damper)
     }
 
@@ -296,6 +450,11 @@ impl Model for CvsaDamper {
         let known = Known::of(known).ok_or(ModelError::Unsupported {
             function: "fmi2GetDirectionalDerivative with respect to an output",
         })?;
+        if self.model == DamperModel::Hydraulic
+            && matches!(unknown, Real::Force | Real::PowerDissipated)
+        {
+            return Ok(self.hydraulic_partial(unknown, known));
+        }
         Ok(match unknown {
             Real::Force => match known {
                 Known::Extension => stops.force_derivative(x),
@@ -343,12 +502,35 @@ impl Model for CvsaDamper {
             | Real::VelocityRegularisation
             | Real::StrokeRebound
             | Real::StrokeCompression
-            | Real::EndStopStiffness => {
-                return Err(ModelError::Unsupported {
-                    function: "fmi2GetDirectionalDerivative of a variable that is not an output",
-                });
-            }
+            | Real::EndStopStiffness
+            | Real::PRebound
+            | Real::PCompression => return Err(not_an_output()),
         })
+    }
+}
+
+fn not_an_output() -> ModelError {
+    ModelError::Unsupported {
+        function: "fmi2GetDirectionalDerivative of a variable that is not a listed output",
+    }
+}
+
+impl CvsaDamper {
+    /// The hydraulic model's force and power: its force follows from the chamber states (which no
+    /// input changes instantly) plus the seal friction's tanh(v/v_f), the gas and the end stops.
+    fn hydraulic_partial(&self, unknown: Real, known: Known) -> f64 {
+        let (v, x) = (self.velocity, self.extension);
+        let d = &Self::HYDRAULIC;
+        let t = (v / d.friction_velocity).tanh();
+        let friction_slope = d.friction * (1.0 - t * t) / d.friction_velocity;
+        let valve_force = d.force(v, &self.chambers) - d.gas_force(&self.chambers);
+        match (unknown, known) {
+            (Real::Force, Known::Extension) => self.stops.force_derivative(x),
+            (Real::Force, Known::Velocity) => friction_slope,
+            (Real::Force, Known::Stops(of)) => of(&self.stops.force_coefficient_derivatives(x)),
+            (Real::PowerDissipated, Known::Velocity) => valve_force + v * friction_slope,
+            _ => 0.0,
+        }
     }
 }
 
@@ -387,7 +569,9 @@ impl Known {
             Real::Force
             | Real::CurrentForRequest
             | Real::PowerDissipated
-            | Real::CurrentApplied => {
+            | Real::CurrentApplied
+            | Real::PRebound
+            | Real::PCompression => {
                 return None;
             }
         })
