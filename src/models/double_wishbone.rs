@@ -378,7 +378,7 @@ impl Model for DoubleWishbone {
         let curvature = self.road_history.curvature(time, dz);
         if let (Some(car), Some(backup)) = (self.car.as_mut(), self.backup.as_mut()) {
             car.system_mut().set_time(time);
-            car.system().snapshot_into(backup);
+            car.system().backup_into(backup);
         }
         self.apply_inputs(curvature)
             .map_err(|reason| StepFailure::Error { reason })?;

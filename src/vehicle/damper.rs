@@ -138,6 +138,11 @@ impl CvsaDamperElement {
     /// Force and the other readings at the current body state with states `own`.
     pub fn reading(&self, ctx: &ForceContext, own: &[f64]) -> DamperReading {
         let (length, velocity, _) = line_kinematics(ctx.states, &self.marker1, &self.marker2);
+        self.reading_at(length, velocity, own)
+    }
+
+    /// [`Self::reading`] for a known length and rate.
+    fn reading_at(&self, length: f64, velocity: f64, own: &[f64]) -> DamperReading {
         let current = self.applied_current(own);
         let (force, p_rebound, p_compression, gas_force) = match self.model {
             DamperModel::Linear => (self.linear_damping * velocity, f64::NAN, f64::NAN, 0.0),
@@ -292,8 +297,8 @@ impl ForceElement for CvsaDamperElement {
     }
 
     fn apply(&self, ctx: &ForceContext, own: ElementState, forces: &mut GeneralizedForces) {
-        let (_, _, e) = line_kinematics(ctx.states, &self.marker1, &self.marker2);
-        let f = self.reading(ctx, own.continuous).force;
+        let (length, velocity, e) = line_kinematics(ctx.states, &self.marker1, &self.marker2);
+        let f = self.reading_at(length, velocity, own.continuous).force;
         forces.add_line_force(ctx.states, &self.marker1, &self.marker2, e, f);
     }
 

@@ -306,6 +306,24 @@ impl System {
         into.clone_from(&self.state);
     }
 
+    /// Copies the current state into `into` except the factorisation itself, which restoring
+    /// `into` rebuilds at the stored poses (bitwise the same): the cheap backup of a step that
+    /// may have to be rolled back. `into` must come from this system.
+    pub fn backup_into(&self, into: &mut SystemState) {
+        let (s, m) = (&self.state, &self.state.memory);
+        into.time = s.time;
+        into.bodies.clone_from(&s.bodies);
+        into.inputs.clone_from(&s.inputs);
+        into.continuous.clone_from(&s.continuous);
+        into.discrete.clone_from(&s.discrete);
+        into.violation = s.violation;
+        into.memory.factorized = false;
+        into.memory.pending = m.factorized || m.pending;
+        into.memory.poses.clone_from(&m.poses);
+        into.memory.age = m.age;
+        into.memory.lambda.clone_from(&m.lambda);
+    }
+
     /// The current state.
     pub fn state(&self) -> &SystemState {
         &self.state
