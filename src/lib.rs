@@ -5,10 +5,13 @@
 //!   It knows nothing of cars.
 //! - [`physics`]: damper maps, hydraulics, ... (no FMI in it).
 //! - [`mbs`]: the rigid multibody engine in the Newton-Euler augmented formulation (no FMI in it).
+//! - [`control`]: the semi-active suspension controller (no FMI in it).
+//! - [`vehicle`]: four-poster road signals and ride metrics (no FMI in it).
 //! - [`models`]: one file per FMU model, binding physics to its model description.
 //! - [`host`]: a Rust FMI 2.0 host (dlopen) that loads and drives any FMI 2.0 CS FMU.
 //! - [`pack`]: writes `fmu/<Model>.fmu`.
 
+pub mod control;
 pub mod fmi;
 pub mod host;
 pub mod mbs;
