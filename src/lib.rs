@@ -19,3 +19,4 @@ pub mod model_description;
 pub mod models;
 pub mod pack;
 pub mod physics;
+pub mod vehicle;

@@ -1,0 +1,173 @@
+use super::*;
+
+/// The road of the paper's comfort runs: class C at 20 m/s, 1 ms noise, 20 Hz rig, 12 s, 4.2 cm.
+fn paper_road(seed: u64) -> WhiteNoiseSpec {
+    WhiteNoiseSpec {
+        gd0: 256e-6,
+        speed: 20.0,
+        interval: 1e-3,
+        rig_cutoff: 20.0,
+        duration: 12.0,
+        amplitude: 0.042,
+        seed,
+    }
+}
+
+fn correlation(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let cov: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let vx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
+    let vy: f64 = y.iter().map(|b| (b - my).powi(2)).sum();
+    cov / (vx * vy).sqrt()
+}
+
+#[test]
+fn the_first_order_model_has_its_analytic_variance_and_correlation() {
+    // Class C at 20 m/s: a = 2π 0.011 20 = 1.382 1/s, b²/(2a) = π n0² G_d / (2 n_min).
+    let model = FirstOrderRoad::iso8608(256e-6, 20.0);
+    let analytic = PI * N0 * N0 * 256e-6 / (2.0 * N_MIN);
+    assert!((model.variance() - analytic).abs() < 1e-15);
+    // 40 runs of 2000 s at 20 ms; the first 5 s (7 time constants) of each are dropped.
+    let (dt, count, skip) = (0.02, 100_000, 250);
+    let lag = 25; // 0.5 s
+    let (mut sum_sq, mut sum_lag, mut n) = (0.0, 0.0, 0usize);
+    for run in 0..40 {
+        let u = model.samples(&mut Pcg32::new(1000 + run, 0), dt, count);
+        for k in skip..count - lag {
+            sum_sq += u[k] * u[k];
+            sum_lag += u[k] * u[k + lag];
+            n += 1;
+        }
+    }
+    let variance = sum_sq / n as f64;
+    let rho = sum_lag / sum_sq;
+    // Correlation time 1/a = 0.72 s: about 55 000 independent stretches, standard error ~0.6 %.
+    assert!(
+        (variance / analytic - 1.0).abs() < 0.03,
+        "variance {variance:e}, analytic {analytic:e}"
+    );
+    let expected_rho = (-model.corner * lag as f64 * dt).exp();
+    assert!(
+        (rho - expected_rho).abs() < 0.02,
+        "lag-0.5 s correlation {rho}, analytic {expected_rho}"
+    );
+}
+
+#[test]
+fn the_scaled_road_peaks_exactly_at_the_amplitude() {
+    let road = WhiteNoiseRoad::generate(&paper_road(4)).unwrap();
+    assert!((road.peak() - 0.042).abs() < 1e-15);
+    // Densely sampled, the signal stays within the bound and comes within 0.1 % of it.
+    let mut largest: f64 = 0.0;
+    for k in 0..=240_000 {
+        let z = road.eval(k as f64 * 5e-5);
+        for wheel in z {
+            largest = largest.max(wheel[0].abs());
+        }
+    }
+    assert!(largest <= 0.042 * (1.0 + 1e-12), "max |z| {largest}");
+    assert!(largest > 0.042 * 0.999, "max |z| {largest}");
+}
+
+#[test]
+fn the_wheels_are_independent() {
+    let spec = WhiteNoiseSpec {
+        duration: 2000.0,
+        interval: 0.01,
+        amplitude: 0.0,
+        ..paper_road(11)
+    };
+    let road = WhiteNoiseRoad::generate(&spec).unwrap();
+    let samples: Vec<[[f64; 3]; 4]> = (0..200_000).map(|k| road.eval(k as f64 * 0.01)).collect();
+    let wheel = |j: usize| -> Vec<f64> { samples.iter().map(|s| s[j][0]).collect() };
+    let wheels: Vec<Vec<f64>> = (0..4).map(wheel).collect();
+    // For two independent signals of correlation time 0.72 s over 2000 s the sample
+    // correlation has a standard deviation of about √(2 · 0.72 / 2000) = 0.027.
+    for i in 0..4 {
+        for j in i + 1..4 {
+            let r = correlation(&wheels[i], &wheels[j]);
+            assert!(r.abs() < 0.12, "wheels {i} and {j}: correlation {r}");
+        }
+    }
+    // Each wheel is perfectly correlated with itself, of course, and the variance is the
+    // model's (the rig at 20 Hz removes almost nothing of a 0.22 Hz-corner spectrum).
+    let variance = wheels[0].iter().map(|z| z * z).sum::<f64>() / wheels[0].len() as f64;
+    let model = FirstOrderRoad::iso8608(spec.gd0, spec.speed);
+    assert!(
+        (variance / model.variance() - 1.0).abs() < 0.15,
+        "{variance:e} vs {:e}",
+        model.variance()
+    );
+}
+
+#[test]
+fn height_and_rate_are_continuous_and_consistent() {
+    let road = WhiteNoiseRoad::generate(&paper_road(5)).unwrap();
+    // Across a sample instant: z and z' continuous.
+    for k in [1usize, 17, 5000, 11_999] {
+        let t = k as f64 * 1e-3;
+        let (before, after) = (road.eval(t - 1e-9), road.eval(t + 1e-9));
+        for j in 0..4 {
+            assert!((before[j][0] - after[j][0]).abs() < 1e-9, "z jumps at {t}");
+            assert!((before[j][1] - after[j][1]).abs() < 1e-5, "z' jumps at {t}");
+        }
+    }
+    // z' is the derivative of z and z'' that of z', inside an interval.
+    let (t, h) = (3.2305, 1e-7);
+    let (m, c, p) = (road.eval(t - h), road.eval(t), road.eval(t + h));
+    for j in 0..4 {
+        let dz = (p[j][0] - m[j][0]) / (2.0 * h);
+        let ddz = (p[j][1] - m[j][1]) / (2.0 * h);
+        assert!((dz - c[j][1]).abs() < 1e-6 * c[j][1].abs().max(1e-3), "z'");
+        assert!((ddz - c[j][2]).abs() < 1e-4 * c[j][2].abs().max(1.0), "z''");
+    }
+}
+
+#[test]
+fn the_road_starts_flat_at_rest_and_settles_after_the_run() {
+    let road = WhiteNoiseRoad::generate(&paper_road(6)).unwrap();
+    assert_eq!(road.eval(0.0), [[0.0; 3]; 4]);
+    assert_eq!(road.eval(-1.0), [[0.0; 3]; 4]);
+    let late = road.eval(100.0);
+    let later = road.eval(200.0);
+    for j in 0..4 {
+        assert!(late[j][1].abs() < 1e-12 && (late[j][0] - later[j][0]).abs() < 1e-15);
+    }
+}
+
+#[test]
+fn the_rig_filter_is_minus_3_db_at_its_cutoff() {
+    // |ω²/(jΩ + ω)²| at Ω = 2π 20 Hz.
+    let f = RigFilter::with_cutoff(20.0);
+    let omega = 2.0 * PI * 20.0;
+    let gain = f.omega * f.omega / (omega * omega + f.omega * f.omega);
+    assert!((gain - 0.5f64.sqrt()).abs() < 1e-12, "{gain}");
+}
+
+#[test]
+fn a_seed_gives_one_road_and_another_seed_another() {
+    let a = WhiteNoiseRoad::generate(&paper_road(9)).unwrap();
+    let b = WhiteNoiseRoad::generate(&paper_road(9)).unwrap();
+    let c = WhiteNoiseRoad::generate(&paper_road(10)).unwrap();
+    for k in 0..1200 {
+        let t = k as f64 * 0.01 + 0.0037;
+        assert_eq!(a.eval(t), b.eval(t));
+    }
+    assert_ne!(a.eval(6.0), c.eval(6.0));
+}
+
+#[test]
+fn impossible_specifications_are_refused() {
+    let too_long = WhiteNoiseSpec {
+        duration: 3600.0,
+        interval: 1e-4,
+        ..paper_road(1)
+    };
+    assert!(WhiteNoiseRoad::generate(&too_long).is_err());
+    let no_speed = WhiteNoiseSpec {
+        speed: 0.0,
+        ..paper_road(1)
+    };
+    assert!(WhiteNoiseRoad::generate(&no_speed).is_err());
+}
