@@ -2,6 +2,8 @@
 //! car and its ride metrics.
 
 pub mod four_poster;
+pub mod iso2631;
 pub mod iso8608;
 pub mod random;
+pub mod ride_metrics;
 pub mod white_noise_road;
