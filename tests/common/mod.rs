@@ -296,6 +296,29 @@ pub fn instance_in(fmu: &Fmu, state: Reachable, name: &str) -> Option<Instance> 
                 assert_eq!(i.exit_initialization_mode(), Status::Error);
                 Some(i)
             }
+            "SuspensionController" => {
+                // All four corners on the centre line: no roll, no modal transform.
+                let i = instantiated(fmu, name);
+                for corner in ["FL", "FR", "RL", "RR"] {
+                    let y = fmu.vr(&format!("y_{corner}")).unwrap();
+                    assert_ok(i.set_real(&[y], &[0.0]), "set y");
+                }
+                assert_ok(i.enter_initialization_mode(), "fmi2EnterInitializationMode");
+                assert_eq!(i.exit_initialization_mode(), Status::Error);
+                Some(i)
+            }
+            "FourPosterRoad" => {
+                // An hour of white noise at 10 µs: more samples than the road generates.
+                let i = instantiated(fmu, name);
+                let (length, interval) = (
+                    fmu.vr("run_length").unwrap(),
+                    fmu.vr("noise_interval").unwrap(),
+                );
+                assert_ok(i.set_real(&[length, interval], &[3600.0, 1e-5]), "set");
+                assert_ok(i.enter_initialization_mode(), "fmi2EnterInitializationMode");
+                assert_eq!(i.exit_initialization_mode(), Status::Error);
+                Some(i)
+            }
             _ => None,
         },
     }
