@@ -2,9 +2,9 @@
 //! as an FMU. Variables: `modelDescription/FourPosterRoad.xml`.
 //!
 //! The road is generated at fmi2ExitInitializationMode from the parameters and runs from the
-//! start time; the outputs are its heights and rates at the instance's time. A serialized state
-//! holds the parameters and the time, and the road is generated again from them (it is a
-//! deterministic function of its parameters).
+//! start time; the outputs are its heights and rates at the instance's time. An FMU state holds
+//! the parameters and the time only: the road is a deterministic function of its parameters,
+//! kept when a restored state has the same ones and generated again otherwise.
 
 use crate::fmi::logger::Logger;
 use crate::fmi::model::{InstantiationContext, StateError, StateReader, StateWriter};
@@ -44,7 +44,17 @@ fn road_type_of(number: i32) -> RoadType {
     }
 }
 
-impl FourPosterRoad {
+/// An FMU state of the road: its parameters and time; the road itself follows from them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoadState {
+    spec: FourPosterSpec,
+    start_time: f64,
+    time: f64,
+    /// The road was generated (the instance was initialized).
+    generated: bool,
+}
+
+impl RoadState {
     fn reals(&self) -> [f64; 8] {
         let s = &self.spec;
         [
@@ -58,17 +68,17 @@ impl FourPosterRoad {
             self.time,
         ]
     }
+}
 
-    fn integers(&self) -> [i32; 4] {
-        let s = &self.spec;
-        // Both fit: the description bounds road_seed and harmonics by i32 ranges.
-        [
-            road_type_number(s.road_type),
-            s.class,
-            i32::try_from(s.seed).unwrap_or(i32::MAX),
-            i32::try_from(s.harmonics).unwrap_or(i32::MAX),
-        ]
-    }
+/// road_type, road_class, road_seed, harmonics as the description's Integers (the description
+/// bounds road_seed and harmonics by i32 ranges, so both fit).
+fn integers(spec: &FourPosterSpec) -> [i32; 4] {
+    [
+        road_type_number(spec.road_type),
+        spec.class,
+        i32::try_from(spec.seed).unwrap_or(i32::MAX),
+        i32::try_from(spec.harmonics).unwrap_or(i32::MAX),
+    ]
 }
 
 impl Model for FourPosterRoad {
@@ -76,6 +86,7 @@ impl Model for FourPosterRoad {
     type Integer = vars::Integer;
     type Boolean = vars::Boolean;
     type String = vars::String;
+    type State = RoadState;
 
     fn info() -> &'static ModelInfo {
         &vars::INFO
@@ -134,7 +145,7 @@ impl Model for FourPosterRoad {
     }
 
     fn get_integer(&self, vr: Integer) -> i32 {
-        let [road_type, class, seed, harmonics] = self.integers();
+        let [road_type, class, seed, harmonics] = integers(&self.spec);
         match vr {
             Integer::RoadType => road_type,
             Integer::RoadClass => class,
@@ -198,15 +209,39 @@ impl Model for FourPosterRoad {
         Ok(())
     }
 
-    fn write_state(&self, out: &mut StateWriter) {
-        out.f64s(&self.reals());
-        for value in self.integers() {
-            out.i32(value);
+    fn save_state(&self) -> RoadState {
+        RoadState {
+            spec: self.spec,
+            start_time: self.start_time,
+            time: self.time,
+            generated: self.road.is_some(),
         }
-        out.bool(self.road.is_some());
     }
 
-    fn read_state(&mut self, input: &mut StateReader) -> Result<(), StateError> {
+    /// Regenerates the road only when the state's parameters differ from the current road's.
+    fn restore_state(&mut self, state: &RoadState) -> Result<(), String> {
+        let road = match (state.generated, &self.road) {
+            (false, _) => None,
+            (true, Some(road)) if state.spec == self.spec => Some(road.clone()),
+            (true, _) => Some(four_poster::FourPosterRoad::new(&state.spec)?),
+        };
+        self.spec = state.spec;
+        self.road = road;
+        self.start_time = state.start_time;
+        self.time = state.time;
+        self.calculate();
+        Ok(())
+    }
+
+    fn write_state(state: &RoadState, out: &mut StateWriter) {
+        out.f64s(&state.reals());
+        for value in integers(&state.spec) {
+            out.i32(value);
+        }
+        out.bool(state.generated);
+    }
+
+    fn read_state(input: &mut StateReader) -> Result<RoadState, StateError> {
         let mut reals = [0.0; 8];
         input.f64s_into(&mut reals)?;
         let integers = [input.i32()?, input.i32()?, input.i32()?, input.i32()?];
@@ -221,7 +256,7 @@ impl Model for FourPosterRoad {
             duration,
             noise_interval,
             rig_cutoff,
-            start,
+            start_time,
             time,
         ] = reals;
         let [road_type, class, seed, harmonics] = integers;
@@ -230,29 +265,22 @@ impl Model for FourPosterRoad {
                 "road_type {road_type}, road_seed {seed} or harmonics {harmonics} out of range"
             )));
         }
-        let spec = FourPosterSpec {
-            road_type: road_type_of(road_type),
-            class,
-            speed,
-            seed: seed as u64,
-            amplitude,
-            wheelbase,
-            duration,
-            noise_interval,
-            rig_cutoff,
-            harmonics: harmonics as usize,
-        };
-        let road = match (generated, &self.road) {
-            (false, _) => None,
-            // The same parameters give the same road: keep the one already generated.
-            (true, Some(road)) if spec == self.spec => Some(road.clone()),
-            (true, _) => Some(four_poster::FourPosterRoad::new(&spec).map_err(StateError)?),
-        };
-        self.spec = spec;
-        self.road = road;
-        self.start_time = start;
-        self.time = time;
-        self.calculate();
-        Ok(())
+        Ok(RoadState {
+            spec: FourPosterSpec {
+                road_type: road_type_of(road_type),
+                class,
+                speed,
+                seed: seed as u64,
+                amplitude,
+                wheelbase,
+                duration,
+                noise_interval,
+                rig_cutoff,
+                harmonics: harmonics as usize,
+            },
+            start_time,
+            time,
+            generated,
+        })
     }
 }

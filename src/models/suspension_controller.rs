@@ -108,6 +108,7 @@ impl Model for SuspensionController {
     type Integer = vars::Integer;
     type Boolean = vars::Boolean;
     type String = vars::String;
+    type State = Self;
 
     fn info() -> &'static ModelInfo {
         &vars::INFO
@@ -293,12 +294,25 @@ impl Model for SuspensionController {
         Ok(())
     }
 
-    fn write_state(&self, out: &mut StateWriter) {
-        out.f64s(&self.fields());
-        out.i32(self.mode_number());
+    fn save_state(&self) -> Self {
+        self.clone()
     }
 
-    fn read_state(&mut self, input: &mut StateReader) -> Result<(), StateError> {
+    fn save_state_into(&self, state: &mut Self) {
+        state.clone_from(self);
+    }
+
+    fn restore_state(&mut self, state: &Self) -> Result<(), String> {
+        self.clone_from(state);
+        Ok(())
+    }
+
+    fn write_state(state: &Self, out: &mut StateWriter) {
+        out.f64s(&state.fields());
+        out.i32(state.mode_number());
+    }
+
+    fn read_state(input: &mut StateReader) -> Result<Self, StateError> {
         let mut f = [0.0; Self::STATE_LEN];
         input.f64s_into(&mut f)?;
         let mode = input.i32()?;
@@ -310,7 +324,8 @@ impl Model for SuspensionController {
         if !(0..=1).contains(&mode) {
             return Err(StateError(format!("controller_mode {mode} is not 0 or 1")));
         }
-        let mut restored = self.clone();
+        let mut restored = Self::instantiate(&InstantiationContext { resource_dir: None })
+            .map_err(|e| StateError(e.to_string()))?;
         let take = |at: usize| -> [f64; 4] { std::array::from_fn(|i| f[at + i]) };
         restored.geometry = CornerGeometry {
             x: take(16),
@@ -369,7 +384,6 @@ impl Model for SuspensionController {
         };
         restored.state = ControllerState::from_array([f[32], f[33], f[34]]);
         restored.currents = take(35);
-        *self = restored;
-        Ok(())
+        Ok(restored)
     }
 }

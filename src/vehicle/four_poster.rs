@@ -5,13 +5,13 @@
 //!   application to a modern car equipped with a semi-active suspension", independent per wheel
 //!   ([`super::white_noise_road`]).
 //! - [`RoadType::Iso8608`]: a road of an ISO 8608 class driven at constant speed, by harmonic
-//!   superposition ([`crate::mbs::road`]); the left and right tracks are independent, and each
+//!   superposition ([`super::road`]); the left and right tracks are independent, and each
 //!   rear wheel sees its front wheel's track delayed by wheelbase / speed.
 
 use super::iso8608::{self, N_MAX, N_MIN, WAVINESS};
 use super::random::Pcg32;
+use super::road::{HarmonicRoad, Iso8608};
 use super::white_noise_road::{WhiteNoiseRoad, WhiteNoiseSpec};
-use crate::mbs::road::{HarmonicRoad, Iso8608};
 use std::sync::Arc;
 
 /// Which road the rig plays.
