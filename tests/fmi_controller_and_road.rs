@@ -46,7 +46,7 @@ fn started(fmu: &Fmu, reals: &[(&str, f64)], integers: &[(&str, i32)]) -> Instan
 }
 
 /// The closed-form inverse of the reference CVSA map with v_eps = 0.01 m/s, floor i_min,
-/// plus the bias, saturated (VEHICLE_DATA.md §1.5, §3.2).
+/// plus the bias, saturated.
 fn scalar_current(force: f64, v: f64, bias: f64) -> f64 {
     let command = if force * v > 0.0 {
         let v_reg = if v >= 0.0 { v.max(0.01) } else { v.min(-0.01) };

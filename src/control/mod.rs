@@ -1,7 +1,8 @@
 //! The semi-active suspension controller of "Optimization of mechatronic systems: application
 //! to a modern car equipped with a semi-active suspension" (section 5: the model-free structure
-//! of Lauwerys et al.), in the form of the project's vehicle data (VEHICLE_DATA.md §1). No FMI
-//! in here.
+//! of Lauwerys et al.). The paper names the structure and its six parameters; the exact form
+//! below (leaky integrators, least-norm corner forces, the bias as an additive current) is this
+//! project's reading of it. No FMI in here.
 //!
 //! Inputs: the vertical body accelerations a_i at the four damper top mounts and the rattle
 //! velocities v_i (extension positive). Output: four valve currents. Three stages:
@@ -33,14 +34,14 @@
 //!   of the ride springs in series with the tyres (wheel rates 30.0/28.0 kN/m, coil-over motion
 //!   ratio 0.647, tyres 250 kN/m, anti-roll bars 15/8 kN/m in roll) and the sprung mass 1660 kg,
 //!   I_xx 600 kg m², I_yy 2800 kg m²:
-//!   heave k = 104 kN/m, 1.26 Hz → K_heave = 13 000 N s/m (the "about 14 kN s/m" order of the
-//!   vehicle data); roll k = 90 kN m/rad, 1.95 Hz → K_roll = 7 400 N m s/rad; pitch k = 211 kN m/rad,
-//!   1.38 Hz → K_pitch = 24 000 N m s/rad. ζ = 0.5 rather than the critical 1: the dampers add
+//!   heave k = 104 kN/m, 1.26 Hz → K_heave = 13 000 N s/m (the order of the rough estimate
+//!   2 · 0.5 · √(4 · 30 kN/m · 1600 kg) ≈ 14 kN s/m); roll k = 90 kN m/rad, 1.95 Hz →
+//!   K_roll = 7 400 N m s/rad; pitch k = 211 kN m/rad, 1.38 Hz → K_pitch = 24 000 N m s/rad. ζ = 0.5 rather than the critical 1: the dampers add
 //!   passive damping even at i_min (4.8 kN s/m at the damper near v = 0), and the clipped
 //!   skyhook acts only in the quadrants where a damper can push.
 //! - f_cut = 0.25 Hz: at the body modes (1.26–1.95 Hz) the integrator is within 2 % of a pure
-//!   one in gain and 7–11° in phase; its time constant 1/ω_c = 0.64 s lets it settle within the
-//!   2 s the ride metrics skip.
+//!   one in gain and 7–11° in phase; its time constant 1/ω_c = 0.64 s lets a start transient
+//!   decay to 4 % within the 2 s the ride metrics skip.
 //! - K_pitch_p = 0: no proportional pitch-acceleration term (a pure modal skyhook); the term acts
 //!   as added pitch inertia and has no physical default before tuning.
 //! - i_bias = 0.1 A: the floor current when the skyhook asks for nothing becomes 0.4 A instead of

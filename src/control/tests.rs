@@ -60,7 +60,8 @@ fn scalar_corner_forces(g: &CornerGeometry, demand: [f64; 3]) -> [f64; 4] {
     std::array::from_fn(|i| c[0] + g.y[i] * c[1] - g.x[i] * c[2])
 }
 
-/// VEHICLE_DATA §3.2 and §1.5 with the reference coefficients, written out.
+/// The closed-form inverse of the reference CVSA map (u affine in the force at the regularised
+/// velocity), the floor i_min for a request the damper cannot realise, then bias and saturation.
 fn scalar_current(force_request: f64, v: f64, bias: f64) -> f64 {
     let command = if force_request * v > 0.0 {
         let v_reg = if v >= 0.0 { v.max(0.01) } else { v.min(-0.01) };

@@ -1,6 +1,6 @@
 //! The ISO 2631-1 frequency weighting Wk (vertical, seated), as a discrete filter.
 //!
-//! Wk(s) = Hh Hl Ht Hs (ISO 8041 parameters, VEHICLE_DATA.md §7), ω_i = 2π f_i:
+//! Wk(s) = Hh Hl Ht Hs with the ISO 8041 parameters, ω_i = 2π f_i:
 //!
 //! ```text
 //! Hh = s² / (s² + ω1 s/Q1 + ω1²)                       f1 = 0.4 Hz,  Q1 = 1/√2   band-limiting high-pass
@@ -153,7 +153,7 @@ mod tests {
     use super::*;
     use nalgebra::Complex;
 
-    /// The check values of |Wk| (ISO 2631-1 table, as listed in VEHICLE_DATA.md §7).
+    /// The check values of |Wk|, the ISO 2631-1 table.
     const CHECK: [(f64, f64); 11] = [
         (0.5, 0.418),
         (1.0, 0.482),

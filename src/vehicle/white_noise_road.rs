@@ -2,13 +2,13 @@
 //! modern car equipped with a semi-active suspension" (section 7.1: a stochastic profile,
 //! different for each wheel, "whose amplitude does not exceed 4.2 cm"), as a four-poster signal.
 //!
-//! 1. The first-order road model driven by white noise (VEHICLE_DATA.md §6, recipe 2):
+//! 1. The usual first-order road model driven by white noise:
 //!    u' = −a u + b w, w of unit intensity, a = 2π n_min v, b = π n0 √(2 G_d(n0) v), sampled
 //!    at a fixed interval Δt with its exact discretisation
 //!    u_{k+1} = e^{−aΔt} u_k + b √((1 − e^{−2aΔt})/(2a)) ξ_k, ξ_k ~ N(0, 1), from u_0 = 0.
 //!    Its stationary variance is b²/(2a); above the corner a its one-sided PSD 2b²/(a² + ω²)
 //!    equals the ISO 8608 spectrum G_d(n0) n0² v / f² of the class (b as written here; the
-//!    vehicle data's b = 2π n0 √(G_d(n0) v) gives twice that PSD).
+//!    often quoted b = 2π n0 √(G_d(n0) v) gives twice that PSD).
 //! 2. The rig: a critically damped second-order low-pass ω_r²/(s + ω_r)², −3 dB at the rig
 //!    cut-off, driven by the samples held over each interval. Its exact solution between
 //!    samples, z = u_k + (e + c τ) e^{−ω_r τ} with e = z_k − u_k, c = z'_k + ω_r e, gives a road

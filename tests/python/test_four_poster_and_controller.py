@@ -1,7 +1,7 @@
 """SuspensionController and FourPosterRoad in fmpy, against physics written here from the spec.
 
 Controller ("Optimization of mechatronic systems: application to a modern car equipped with a
-semi-active suspension", section 5; VEHICLE_DATA.md section 1), reimplemented with numpy:
+semi-active suspension", section 5, in this project's reading), reimplemented with numpy:
 
     a_m = pinv(G) a,  G rows [1, y_i, -x_i]                      (least squares)
     v_m <- exp(-w h) v_m + (1 - exp(-w h)) / w * a_m,  w = 2 pi f_cut   (exact ZOH step)
@@ -49,7 +49,7 @@ def road_fmu(fmu_dir):
 
 
 def inverse_current(f_req, v, bias):
-    """Closed-form inverse of the reference CVSA map (VEHICLE_DATA.md section 3.2), v_eps 0.01."""
+    """Closed-form inverse of the reference CVSA map (affine in the current), v_eps 0.01."""
     v_reg = np.where(v >= 0.0, np.maximum(v, 0.01), np.minimum(v, -0.01))
     th = np.tanh(v_reg / 0.1)
     s = np.where(v_reg >= 0.0, 1.0, 0.5)
