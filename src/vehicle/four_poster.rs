@@ -152,27 +152,40 @@ mod tests {
 
     #[test]
     fn the_iso_road_has_the_rms_of_its_class_psd() {
-        // σ² = ∫ G_d(n0) (n/n0)⁻² dn over 0.011..2.83 = G_d(n0) n0² (1/0.011 − 1/2.83).
-        for (class, seed) in [(2, 3u64), (5, 8)] {
-            let gd0 = 16e-6 * 4f64.powi(class);
-            let expected = (gd0 * 0.01 * (1.0 / 0.011 - 1.0 / 2.83)).sqrt();
-            let road = FourPosterRoad::new(&iso(class, seed)).unwrap();
-            // 1000 s after the fade-in, every 50 ms: the harmonics (0.056 Hz apart) average out.
-            let n = 20_000;
-            let (mut left, mut right) = (0.0, 0.0);
-            for k in 0..n {
-                let z = road.eval(2.0 + k as f64 * 0.05);
-                left += z[0][0] * z[0][0];
-                right += z[1][0] * z[1][0];
-            }
-            for (track, sum) in [("left", left), ("right", right)] {
-                let rms = (sum / n as f64).sqrt();
-                eprintln!("class {class}, {track}: RMS {rms:.5} m, PSD integral {expected:.5} m");
-                // 1000 harmonics: the midpoint rule is 0.3 % low for n⁻², the finite run adds ~0.3 %.
-                assert!(
-                    (rms / expected - 1.0).abs() < 0.02,
-                    "class {class}, {track}: RMS {rms}, PSD integral {expected}"
-                );
+        // σ² = ∫ G_d(n0) (n/n0)⁻² dn over 0.011..2.83 = G_d(n0) n0² (1/0.011 − 1/2.83), class C.
+        let expected = (256e-6f64 * 0.01 * (1.0 / 0.011 - 1.0 / 2.83)).sqrt();
+        let road = FourPosterRoad::new(&iso(2, 3)).unwrap();
+        // 1000 s after the fade-in, every 125 ms: the harmonics (0.056 Hz apart) average out.
+        let n = 8000;
+        let (mut left, mut right) = (0.0, 0.0);
+        for k in 0..n {
+            let z = road.eval(2.0 + k as f64 * 0.125);
+            left += z[0][0] * z[0][0];
+            right += z[1][0] * z[1][0];
+        }
+        for (track, sum) in [("left", left), ("right", right)] {
+            let rms = (sum / n as f64).sqrt();
+            eprintln!("{track}: RMS {rms:.5} m, PSD integral {expected:.5} m");
+            // 1000 harmonics: the midpoint rule is 0.3 % low for n⁻², the finite run adds ~0.5 %.
+            assert!(
+                (rms / expected - 1.0).abs() < 0.02,
+                "{track}: RMS {rms}, PSD integral {expected}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_class_scales_the_road_by_the_root_of_its_psd() {
+        // Class F has 4³ = 64 times the PSD of class C: the same phases, 8 times the heights.
+        let (c, f) = (
+            FourPosterRoad::new(&iso(2, 5)).unwrap(),
+            FourPosterRoad::new(&iso(5, 5)).unwrap(),
+        );
+        for k in 0..50 {
+            let t = 0.37 * k as f64;
+            let (zc, zf) = (c.eval(t), f.eval(t));
+            for j in 0..4 {
+                assert!((zf[j][0] - 8.0 * zc[j][0]).abs() < 1e-12, "t {t}, post {j}");
             }
         }
     }
@@ -219,9 +232,10 @@ mod tests {
                     ..iso(2, 100 + seed)
                 };
                 let road = FourPosterRoad::new(&spec).unwrap();
-                let (l, r): (Vec<f64>, Vec<f64>) = (0..5000)
+                // 125 s: far longer than the 3.5 s beat of neighbouring harmonics.
+                let (l, r): (Vec<f64>, Vec<f64>) = (0..2000)
                     .map(|k| {
-                        let z = road.eval(2.0 + k as f64 * 0.05);
+                        let z = road.eval(2.0 + k as f64 * 0.0625);
                         (z[0][0], z[1][0])
                     })
                     .unzip();
