@@ -8,7 +8,7 @@ mod common;
 
 use common::*;
 use std::f64::consts::PI;
-use suspension_fmu::host::{Fmu, Instance};
+use suspension_fmu_host::{Fmu, Instance};
 
 const CORNERS: [&str; 4] = ["FL", "FR", "RL", "RR"];
 

@@ -47,7 +47,6 @@
 //! part of the state value ([`system::SolverMemory`] inside [`SystemState`]).
 
 pub mod body;
-pub mod cli;
 pub mod dense;
 pub mod file;
 pub mod force;

@@ -6,11 +6,13 @@
 //! - [`road`]: ISO 8608 roads by harmonic superposition (file signal type `iso8608`);
 //! - [`road_hold`]: the road's curvature estimate from past samples;
 //! - [`double_a_arm`]: the double A-arm quarter car;
+//! - [`car`]: the full car on a four-poster rig;
 //! - [`four_poster`]: the road signals of a four-poster rig ([`white_noise_road`], [`iso8608`]
 //!   classes, [`random`] streams);
 //! - [`ride_metrics`]: the running ride metrics of the semi-active car, with the ISO 2631-1 Wk
 //!   weighting of [`iso2631`].
 pub mod anti_roll_bar;
+pub mod car;
 pub mod damper;
 pub mod double_a_arm;
 pub mod four_poster;

@@ -1,9 +1,9 @@
 //! `suspension-fmu mbs ...`: simulate a mechanism file and write a CSV.
-use crate::mbs::body::rxyz_angles;
-use crate::mbs::file::MechanismFile;
-use crate::mbs::system::System;
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
+use suspension_fmu::mbs::body::rxyz_angles;
+use suspension_fmu::mbs::file::MechanismFile;
+use suspension_fmu::mbs::system::System;
 
 /// Subcommands of `suspension-fmu mbs`.
 #[derive(Debug, clap::Subcommand)]
@@ -40,7 +40,7 @@ pub fn execute(command: MbsCommand) -> Result<(), String> {
             }
             let mechanism = MechanismFile::load(&file).map_err(|e| e.to_string())?;
             let mut system = mechanism
-                .build_system()
+                .build_system_with(&suspension_fmu::vehicle::extensions())
                 .map_err(|e| format!("{}: {e}", file.display()))?;
             let io = |e: std::io::Error| format!("{}: {e}", out.display());
             let mut w = BufWriter::new(std::fs::File::create(&out).map_err(io)?);
@@ -104,7 +104,7 @@ fn record(system: &System, row: &mut Vec<f64>) {
     row.push(system.time());
     for s in system.states().as_slice() {
         let angles = rxyz_angles(s.rotation());
-        let rates = crate::mbs::body::rxyz_rates(&angles, &s.angular_velocity());
+        let rates = suspension_fmu::mbs::body::rxyz_rates(&angles, &s.angular_velocity());
         for v in [
             s.position(),
             angles,
