@@ -32,20 +32,21 @@ GAINS = {"K_heave": 13000.0, "K_roll": 7400.0, "K_pitch": 24000.0, "f_cut": 0.25
          "i_bias": 0.1}
 
 
-@pytest.fixture(scope="module")
-def controller_fmu(fmu_dir):
-    p = fmu_dir / "SuspensionController.fmu"
+def packed(fmu_dir, model):
+    p = fmu_dir / f"{model}.fmu"
     if not p.is_file():
         pytest.fail(f"{p} is missing: `cargo run --release -- pack` must write it")
     return p
+
+
+@pytest.fixture(scope="module")
+def controller_fmu(fmu_dir):
+    return packed(fmu_dir, "SuspensionController")
 
 
 @pytest.fixture(scope="module")
 def road_fmu(fmu_dir):
-    p = fmu_dir / "FourPosterRoad.fmu"
-    if not p.is_file():
-        pytest.fail(f"{p} is missing: `cargo run --release -- pack` must write it")
-    return p
+    return packed(fmu_dir, "FourPosterRoad")
 
 
 def inverse_current(f_req, v, bias):
