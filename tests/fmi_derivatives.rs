@@ -114,6 +114,41 @@ fn parameter_values(parameters: &[ScalarVariable], k: usize) -> Vec<f64> {
         .collect()
 }
 
+/// Every combination of the Integer parameters' values when each has at most four (a model
+/// switch such as `damper_model`), else their start values: the derivatives of every model
+/// configuration are checked.
+fn integer_configurations(fmu: &Fmu) -> Vec<Vec<(u32, i32)>> {
+    let mut configurations = vec![Vec::new()];
+    for v in
+        fmu.description().variables.iter().filter(|v| {
+            v.variable_type == VariableType::Integer && v.causality == Causality::Parameter
+        })
+    {
+        let (lo, hi) = (v.min.unwrap_or(0.0) as i32, v.max.unwrap_or(0.0) as i32);
+        let values: Vec<i32> = if hi >= lo && hi - lo < 4 {
+            (lo..=hi).collect()
+        } else {
+            vec![v.start_as_f64().unwrap_or(0.0) as i32]
+        };
+        configurations = configurations
+            .into_iter()
+            .flat_map(|c| {
+                values.iter().map(move |&x| {
+                    let mut c = c.clone();
+                    c.push((v.value_reference, x));
+                    c
+                })
+            })
+            .collect();
+    }
+    configurations
+}
+
+fn set_integers(instance: &Instance, configuration: &[(u32, i32)]) {
+    let (vrs, values): (Vec<u32>, Vec<i32>) = configuration.iter().copied().unzip();
+    assert_ok(instance.set_integer(&vrs, &values), "Integer parameters");
+}
+
 fn all_real_parameters(fmu: &Fmu) -> Vec<ScalarVariable> {
     fmu.description()
         .variables
@@ -267,15 +302,19 @@ fn initialization_mode_derivatives_cover_every_initial_unknown_dependency() {
         let inputs = real_inputs(&fmu);
         let parameters = all_real_parameters(&fmu);
         let mut coverage = Coverage::default();
+        let configurations = integer_configurations(&fmu);
         for (n, point) in input_points(&fmu).iter().enumerate() {
-            let instance = instance_in(&fmu, Reachable::InitializationMode, "init derivatives")
-                .expect("Initialization Mode is reachable");
-            assert_ok(
-                instance.set_real(&vrs(&parameters), &parameter_values(&parameters, n % 3)),
-                "parameters",
-            );
-            assert_ok(instance.set_real(&vrs(&inputs), point), "inputs");
-            check_here(&fmu, &instance, &mode, &mut coverage);
+            for configuration in &configurations {
+                let instance = instance_in(&fmu, Reachable::InitializationMode, "init derivatives")
+                    .expect("Initialization Mode is reachable");
+                set_integers(&instance, configuration);
+                assert_ok(
+                    instance.set_real(&vrs(&parameters), &parameter_values(&parameters, n % 3)),
+                    "parameters",
+                );
+                assert_ok(instance.set_real(&vrs(&inputs), point), "inputs");
+                check_here(&fmu, &instance, &mode, &mut coverage);
+            }
         }
         assert_covered(&fmu, &mode, &coverage);
 
@@ -307,23 +346,27 @@ fn step_mode_derivatives_cover_every_output_dependency() {
         let inputs = real_inputs(&fmu);
         let parameters = all_real_parameters(&fmu);
         let mut coverage = Coverage::default();
+        let configurations = integer_configurations(&fmu);
         for k in 0..3 {
-            let instance = instantiated(&fmu, "step derivatives");
-            assert_ok(
-                instance.enter_initialization_mode(),
-                "fmi2EnterInitializationMode",
-            );
-            assert_ok(
-                instance.set_real(&vrs(&parameters), &parameter_values(&parameters, k)),
-                "parameters",
-            );
-            assert_ok(
-                instance.exit_initialization_mode(),
-                "fmi2ExitInitializationMode",
-            );
-            for point in input_points(&fmu) {
-                assert_ok(instance.set_real(&vrs(&inputs), &point), "inputs");
-                check_here(&fmu, &instance, &mode, &mut coverage);
+            for configuration in &configurations {
+                let instance = instantiated(&fmu, "step derivatives");
+                set_integers(&instance, configuration);
+                assert_ok(
+                    instance.enter_initialization_mode(),
+                    "fmi2EnterInitializationMode",
+                );
+                assert_ok(
+                    instance.set_real(&vrs(&parameters), &parameter_values(&parameters, k)),
+                    "parameters",
+                );
+                assert_ok(
+                    instance.exit_initialization_mode(),
+                    "fmi2ExitInitializationMode",
+                );
+                for point in input_points(&fmu) {
+                    assert_ok(instance.set_real(&vrs(&inputs), &point), "inputs");
+                    check_here(&fmu, &instance, &mode, &mut coverage);
+                }
             }
         }
         assert_covered(&fmu, &mode, &coverage);

@@ -450,8 +450,9 @@ impl Model for CvsaDamper {
         let known = Known::of(known).ok_or(ModelError::Unsupported {
             function: "fmi2GetDirectionalDerivative with respect to an output",
         })?;
-        if self.model == DamperModel::Hydraulic
-            && matches!(unknown, Real::Force | Real::PowerDissipated)
+        if matches!(unknown, Real::PRebound | Real::PCompression)
+            || (self.model == DamperModel::Hydraulic
+                && matches!(unknown, Real::Force | Real::PowerDissipated))
         {
             return Ok(self.hydraulic_partial(unknown, known));
         }
@@ -502,9 +503,8 @@ impl Model for CvsaDamper {
             | Real::VelocityRegularisation
             | Real::StrokeRebound
             | Real::StrokeCompression
-            | Real::EndStopStiffness
-            | Real::PRebound
-            | Real::PCompression => return Err(not_an_output()),
+            | Real::EndStopStiffness => return Err(not_an_output()),
+            Real::PRebound | Real::PCompression => 0.0,
         })
     }
 }
@@ -518,14 +518,29 @@ fn not_an_output() -> ModelError {
 impl CvsaDamper {
     /// The hydraulic model's force and power: its force follows from the chamber states (which no
     /// input changes instantly) plus the seal friction's tanh(v/v_f), the gas and the end stops.
+    /// Before the first step (Initialization Mode) the chambers sit at the steady state of the
+    /// extension, p = p_g0 (V_g0 / (V_g0 + A_r x))^n: then the pressures and the gas force depend on
+    /// the extension through dp/dx = −n p A_r / V_g. The chamber pressures of the map model are 0.
     fn hydraulic_partial(&self, unknown: Real, known: Known) -> f64 {
+        if self.model != DamperModel::Hydraulic {
+            return 0.0;
+        }
         let (v, x) = (self.velocity, self.extension);
         let d = &Self::HYDRAULIC;
         let t = (v / d.friction_velocity).tanh();
         let friction_slope = d.friction * (1.0 - t * t) / d.friction_velocity;
         let valve_force = d.force(v, &self.chambers) - d.gas_force(&self.chambers);
+        let dp_dx = if self.running {
+            0.0
+        } else {
+            let (p, v_g) = (self.chambers[0], self.chambers[2]);
+            -d.polytropic_exponent * p * d.rod_area() / v_g
+        };
         match (unknown, known) {
-            (Real::Force, Known::Extension) => self.stops.force_derivative(x),
+            (Real::PRebound | Real::PCompression, Known::Extension) => dp_dx,
+            (Real::Force, Known::Extension) => {
+                self.stops.force_derivative(x) - d.rod_area() * dp_dx
+            }
             (Real::Force, Known::Velocity) => friction_slope,
             (Real::Force, Known::Stops(of)) => of(&self.stops.force_coefficient_derivatives(x)),
             (Real::PowerDissipated, Known::Velocity) => valve_force + v * friction_slope,
