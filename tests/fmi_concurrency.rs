@@ -8,11 +8,12 @@ use suspension_fmu_host::Fmu;
 
 const STEPS: usize = 200;
 
-/// Models whose outputs the two input patterns leave the same: the road has no inputs, and at
-/// these inputs the controller's standard gains ask for less force than the softest damper
-/// gives, so every valve stays at the floor current. `tests/fmi_controller_and_road.rs`
-/// interleaves instances of both that differ.
-const SAME_UNDER_BOTH_PATTERNS: [&str; 2] = ["FourPosterRoad", "SuspensionController"];
+/// Models whose outputs the two input patterns leave the same although they have inputs: at these
+/// inputs the controller's standard gains ask for less force than the softest damper gives, so
+/// every valve stays at the floor current. `tests/fmi_controller_and_road.rs` interleaves
+/// instances that differ. Models without inputs (the road, the integrated car) are the same
+/// under any pattern.
+const SAME_UNDER_BOTH_PATTERNS: [&str; 1] = ["SuspensionController"];
 
 /// The trajectory of an instance alone, with input pattern offset `k0`.
 fn solo(fmu: &Fmu, k0: usize) -> Vec<u64> {
@@ -25,7 +26,7 @@ fn two_interleaved_instances_give_the_solo_results() {
     for fmu in open_all() {
         let (ka, kb) = (0, 17);
         let (solo_a, solo_b) = (solo(&fmu, ka), solo(&fmu, kb));
-        if !SAME_UNDER_BOTH_PATTERNS.contains(&fmu.model_name()) {
+        if !real_inputs(&fmu).is_empty() && !SAME_UNDER_BOTH_PATTERNS.contains(&fmu.model_name()) {
             assert_ne!(solo_a, solo_b, "the two input patterns must differ");
         }
         let a = initialized(&fmu, "a");

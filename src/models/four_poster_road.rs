@@ -29,21 +29,6 @@ pub struct FourPosterRoad {
     posts: [[f64; 3]; 4],
 }
 
-fn road_type_number(road_type: RoadType) -> i32 {
-    match road_type {
-        RoadType::WhiteNoise => 0,
-        RoadType::Iso8608 => 1,
-    }
-}
-
-fn road_type_of(number: i32) -> RoadType {
-    if number == 0 {
-        RoadType::WhiteNoise
-    } else {
-        RoadType::Iso8608
-    }
-}
-
 /// An FMU state of the road: its parameters and time; the road itself follows from them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RoadState {
@@ -74,7 +59,7 @@ impl RoadState {
 /// bounds road_seed and harmonics by i32 ranges, so both fit).
 fn integers(spec: &FourPosterSpec) -> [i32; 4] {
     [
-        road_type_number(spec.road_type),
+        RoadType::index(spec.road_type),
         spec.class,
         i32::try_from(spec.seed).unwrap_or(i32::MAX),
         i32::try_from(spec.harmonics).unwrap_or(i32::MAX),
@@ -158,7 +143,7 @@ impl Model for FourPosterRoad {
         let s = &mut self.spec;
         // The layer has checked the description's min/max: no negative seed or count arrives.
         match vr {
-            Integer::RoadType => s.road_type = road_type_of(value),
+            Integer::RoadType => s.road_type = RoadType::from_index(value),
             Integer::RoadClass => s.class = value,
             Integer::RoadSeed => s.seed = u64::try_from(value).unwrap_or(0),
             Integer::Harmonics => s.harmonics = usize::try_from(value).unwrap_or(1),
@@ -267,7 +252,7 @@ impl Model for FourPosterRoad {
         }
         Ok(RoadState {
             spec: FourPosterSpec {
-                road_type: road_type_of(road_type),
+                road_type: RoadType::from_index(road_type),
                 class,
                 speed,
                 seed: seed as u64,

@@ -1,8 +1,11 @@
 //! The models of this library: each one file binding physics to its model description.
 //! [`REGISTRY`] is how fmi2Instantiate finds a model by GUID.
+pub mod car_fmu;
+pub mod car_plant;
 pub mod cvsa_damper;
 pub mod double_wishbone;
 pub mod four_poster_road;
+pub mod semi_active_car;
 pub mod suspension_controller;
 
 use crate::fmi::Component;
@@ -25,5 +28,13 @@ pub static REGISTRY: &[ModelEntry] = &[
     ModelEntry {
         info: &four_poster_road::vars::INFO,
         instantiate: Component::new::<four_poster_road::FourPosterRoad>,
+    },
+    ModelEntry {
+        info: &car_plant::vars::INFO,
+        instantiate: Component::new::<car_plant::CarPlant>,
+    },
+    ModelEntry {
+        info: &semi_active_car::vars::INFO,
+        instantiate: Component::new::<semi_active_car::SemiActiveCar>,
     },
 ];

@@ -182,6 +182,18 @@ impl Car {
     pub fn time(&self) -> f64 {
         self.system.time()
     }
+    /// The corner points S1 relative to the chassis CoG (x forward, y left) at the current pose:
+    /// the controller's modal geometry.
+    pub fn corner_geometry(&self) -> crate::control::CornerGeometry {
+        let states = self.system.states();
+        let chassis = states.body(self.chassis).position();
+        let at = |k: usize| states.marker_position(&self.corners[k].s1) - chassis;
+        crate::control::CornerGeometry {
+            x: std::array::from_fn(|k| at(k).x),
+            y: std::array::from_fn(|k| at(k).y),
+        }
+    }
+
     /// The tyre loads of the static equilibrium the car was built in.
     pub fn static_loads(&self) -> [f64; 4] {
         self.static_loads

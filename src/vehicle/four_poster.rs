@@ -21,6 +21,25 @@ pub enum RoadType {
     Iso8608,
 }
 
+impl RoadType {
+    /// The FMUs' Integer `road_type`: 0 white noise, 1 ISO 8608.
+    pub fn index(self) -> i32 {
+        match self {
+            RoadType::WhiteNoise => 0,
+            RoadType::Iso8608 => 1,
+        }
+    }
+
+    /// From the FMUs' Integer `road_type` (their descriptions bound it to 0..1).
+    pub fn from_index(index: i32) -> Self {
+        if index == 0 {
+            RoadType::WhiteNoise
+        } else {
+            RoadType::Iso8608
+        }
+    }
+}
+
 /// Everything a four-poster road is made of.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FourPosterSpec {

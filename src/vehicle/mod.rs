@@ -20,6 +20,7 @@ pub mod iso2631;
 pub mod iso8608;
 pub mod random;
 pub mod ride_metrics;
+pub mod rig;
 pub mod road;
 pub mod road_hold;
 pub mod tyre;

@@ -156,6 +156,81 @@ impl RideMetrics {
         y
     }
 
+    /// Length of [`Self::to_values`].
+    pub const VALUES_LEN: usize = 4 + 1 + 8 + 1 + 1 + QUANTITIES + 4 + 1 + QUANTITIES + 1 + 4;
+
+    /// The metrics' state as plain numbers (for serialised FMU states).
+    pub fn to_values(&self) -> [f64; Self::VALUES_LEN] {
+        let mut v = Vec::with_capacity(Self::VALUES_LEN);
+        v.extend_from_slice(&self.static_force);
+        v.push(self.wk.step());
+        v.extend_from_slice(&self.wk.state());
+        match &self.previous {
+            Some(p) => {
+                v.push(1.0);
+                v.push(p.time);
+                v.extend_from_slice(&p.values);
+                v.extend_from_slice(&p.ratio);
+                v.push(p.cog_acceleration);
+            }
+            None => {
+                v.push(0.0);
+                v.extend(std::iter::repeat_n(0.0, 1 + QUANTITIES + 4 + 1));
+            }
+        }
+        v.extend_from_slice(&self.integrals);
+        v.push(self.duration);
+        v.extend(
+            self.min_ratio
+                .iter()
+                .map(|r| if r.is_finite() { *r } else { -1.0 }),
+        );
+        v.try_into().unwrap_or([f64::NAN; Self::VALUES_LEN])
+    }
+
+    /// The metrics back from [`Self::to_values`]; `None` for numbers no metrics have.
+    pub fn from_values(v: &[f64; Self::VALUES_LEN]) -> Option<Self> {
+        let take = |at: &mut usize, n: usize| {
+            let slice = &v[*at..*at + n];
+            *at += n;
+            slice
+        };
+        let mut at = 0;
+        let static_force: [f64; 4] = take(&mut at, 4).try_into().ok()?;
+        let step = take(&mut at, 1)[0];
+        if !(step > 0.0 && step.is_finite()) || static_force.iter().any(|f| *f <= 0.0) {
+            return None;
+        }
+        let mut wk = WkFilter::new(step);
+        wk.set_state(take(&mut at, 8).try_into().ok()?);
+        let present = take(&mut at, 1)[0];
+        let time = take(&mut at, 1)[0];
+        let values: [f64; QUANTITIES] = take(&mut at, QUANTITIES).try_into().ok()?;
+        let ratio: [f64; 4] = take(&mut at, 4).try_into().ok()?;
+        let cog_acceleration = take(&mut at, 1)[0];
+        let previous = match present {
+            0.0 => None,
+            1.0 => Some(Previous {
+                time,
+                values,
+                ratio,
+                cog_acceleration,
+            }),
+            _ => return None,
+        };
+        let integrals: [f64; QUANTITIES] = take(&mut at, QUANTITIES).try_into().ok()?;
+        let duration = take(&mut at, 1)[0];
+        let min_ratio: [f64; 4] = take(&mut at, 4).try_into().ok()?;
+        Some(Self {
+            static_force,
+            wk,
+            previous,
+            integrals,
+            duration,
+            min_ratio: min_ratio.map(|r| if r < 0.0 { f64::INFINITY } else { r }),
+        })
+    }
+
     /// The metrics over the window so far.
     pub fn values(&self) -> RideValues {
         let rms = |q: usize| {

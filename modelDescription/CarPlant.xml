@@ -1,0 +1,636 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="CarPlant"
+  guid="{a1c6e0b2-4d7f-4f1e-9c3a-6b8d2e5f7a14}"
+  description="The car of &quot;Optimization of mechatronic systems: application to a modern car equipped with a semi-active suspension&quot; on a four-poster rig, without controller: a 1660 kg chassis (6 degrees of freedom) on four double A-arm corners with tie rods, coil springs, anti-roll bars and rig tyres (vertical stiffness and damping with lift-off, horizontal springs holding the car), 13 rigid bodies on the project's multibody engine (mechanism full_car.json), and four CVSA dampers (damper_model: linear, the quasi-static map, or the two-chamber hydraulic damper). Inputs: the four valve currents; the road posts when use_road_inputs is true, else the rig's own road generator (the same road as SemiActiveCar). Outputs: the corner signals a controller needs, the body motion and the paper's comfort and handling objectives, updated every step. Starts in the static equilibrium of the current parameters."
+  author="suspension-fmu developers"
+  version="0.1.0"
+  license="MIT"
+  generationTool="suspension-fmu"
+  variableNamingConvention="flat"
+  numberOfEventIndicators="0">
+
+  <CoSimulation
+    modelIdentifier="CarPlant"
+    needsExecutionTool="false"
+    canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="false"
+    maxOutputDerivativeOrder="0"
+    canRunAsynchronuously="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="false"/>
+
+  <UnitDefinitions>
+    <Unit name="%"/>
+    <Unit name="1"/>
+    <Unit name="A"><BaseUnit A="1"/></Unit>
+    <Unit name="Hz"><BaseUnit s="-1"/></Unit>
+    <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
+    <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
+    <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>
+    <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/></Unit>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/></Unit>
+    <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
+    <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+  </UnitDefinitions>
+
+  <LogCategories>
+    <Category name="logEvents" description="Calls of the FMI functions that change the instance's state"/>
+    <Category name="logStatusWarning" description="Messages with status fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Messages with status fmi2Discard"/>
+    <Category name="logStatusError" description="Messages with status fmi2Error"/>
+    <Category name="logStatusFatal" description="Messages with status fmi2Fatal"/>
+    <Category name="logStatusPending" description="Messages with status fmi2Pending"/>
+    <Category name="logAll" description="All messages"/>
+    <Category name="logModel" description="Model diagnostics: static equilibrium, failed steps"/>
+  </LogCategories>
+
+  <DefaultExperiment startTime="0.0" stopTime="12.0" stepSize="0.001"/>
+
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="i_valve_FL" valueReference="1" causality="input" variability="continuous"
+        description="Valve current of the front left CVSA damper, held over the communication step; the valve saturates it to [0.3, 1.6] A">
+      <Real unit="A" start="0.75" min="0.0" max="2.0" nominal="1.0"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="i_valve_FR" valueReference="2" causality="input" variability="continuous"
+        description="Valve current of the front right CVSA damper, held over the communication step; the valve saturates it to [0.3, 1.6] A">
+      <Real unit="A" start="0.75" min="0.0" max="2.0" nominal="1.0"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="i_valve_RL" valueReference="3" causality="input" variability="continuous"
+        description="Valve current of the rear left CVSA damper, held over the communication step; the valve saturates it to [0.3, 1.6] A">
+      <Real unit="A" start="0.75" min="0.0" max="2.0" nominal="1.0"/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="i_valve_RR" valueReference="4" causality="input" variability="continuous"
+        description="Valve current of the rear right CVSA damper, held over the communication step; the valve saturates it to [0.3, 1.6] A">
+      <Real unit="A" start="0.75" min="0.0" max="2.0" nominal="1.0"/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="z_road_FL" valueReference="5" causality="input" variability="continuous"
+        description="Height of the front left wheel post (used when use_road_inputs is true); within a step the post follows z + dz (t - t_k) + c (t - t_k)^2 / 2 with the curvature c from dz at this and the two previous communication points">
+      <Real unit="m" start="0.0" min="-1.0" max="1.0" nominal="0.01"/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="z_road_FR" valueReference="6" causality="input" variability="continuous"
+        description="Height of the front right wheel post (used when use_road_inputs is true); within a step the post follows z + dz (t - t_k) + c (t - t_k)^2 / 2 with the curvature c from dz at this and the two previous communication points">
+      <Real unit="m" start="0.0" min="-1.0" max="1.0" nominal="0.01"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="z_road_RL" valueReference="7" causality="input" variability="continuous"
+        description="Height of the rear left wheel post (used when use_road_inputs is true); within a step the post follows z + dz (t - t_k) + c (t - t_k)^2 / 2 with the curvature c from dz at this and the two previous communication points">
+      <Real unit="m" start="0.0" min="-1.0" max="1.0" nominal="0.01"/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="z_road_RR" valueReference="8" causality="input" variability="continuous"
+        description="Height of the rear right wheel post (used when use_road_inputs is true); within a step the post follows z + dz (t - t_k) + c (t - t_k)^2 / 2 with the curvature c from dz at this and the two previous communication points">
+      <Real unit="m" start="0.0" min="-1.0" max="1.0" nominal="0.01"/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="dz_road_FL" valueReference="9" causality="input" variability="continuous"
+        description="Rate of z_road_FL">
+      <Real unit="m/s" start="0.0" min="-50.0" max="50.0" nominal="0.1"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="dz_road_FR" valueReference="10" causality="input" variability="continuous"
+        description="Rate of z_road_FR">
+      <Real unit="m/s" start="0.0" min="-50.0" max="50.0" nominal="0.1"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="dz_road_RL" valueReference="11" causality="input" variability="continuous"
+        description="Rate of z_road_RL">
+      <Real unit="m/s" start="0.0" min="-50.0" max="50.0" nominal="0.1"/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="dz_road_RR" valueReference="12" causality="input" variability="continuous"
+        description="Rate of z_road_RR">
+      <Real unit="m/s" start="0.0" min="-50.0" max="50.0" nominal="0.1"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="a_body_FL" valueReference="100" causality="output" variability="continuous" initial="calculated"
+        description="Vertical (global z) acceleration of the chassis point S1 (the coil-over's upper mount) of the front left corner">
+      <Real unit="m/s2" nominal="1.0"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="a_body_FR" valueReference="101" causality="output" variability="continuous" initial="calculated"
+        description="Vertical (global z) acceleration of the chassis point S1 (the coil-over's upper mount) of the front right corner">
+      <Real unit="m/s2" nominal="1.0"/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="a_body_RL" valueReference="102" causality="output" variability="continuous" initial="calculated"
+        description="Vertical (global z) acceleration of the chassis point S1 (the coil-over's upper mount) of the rear left corner">
+      <Real unit="m/s2" nominal="1.0"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="a_body_RR" valueReference="103" causality="output" variability="continuous" initial="calculated"
+        description="Vertical (global z) acceleration of the chassis point S1 (the coil-over's upper mount) of the rear right corner">
+      <Real unit="m/s2" nominal="1.0"/>
+    </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="v_rattle_FL" valueReference="104" causality="output" variability="continuous" initial="calculated"
+        description="Rate of change of the front left coil-over length S1-S4, extension positive">
+      <Real unit="m/s" nominal="0.1"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="v_rattle_FR" valueReference="105" causality="output" variability="continuous" initial="calculated"
+        description="Rate of change of the front right coil-over length S1-S4, extension positive">
+      <Real unit="m/s" nominal="0.1"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="v_rattle_RL" valueReference="106" causality="output" variability="continuous" initial="calculated"
+        description="Rate of change of the rear left coil-over length S1-S4, extension positive">
+      <Real unit="m/s" nominal="0.1"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="v_rattle_RR" valueReference="107" causality="output" variability="continuous" initial="calculated"
+        description="Rate of change of the rear right coil-over length S1-S4, extension positive">
+      <Real unit="m/s" nominal="0.1"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="rattle_FL" valueReference="108" causality="output" variability="continuous" initial="calculated"
+        description="Length of the front left coil-over S1-S4 minus its design length, extension positive">
+      <Real unit="m" nominal="0.01"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="rattle_FR" valueReference="109" causality="output" variability="continuous" initial="calculated"
+        description="Length of the front right coil-over S1-S4 minus its design length, extension positive">
+      <Real unit="m" nominal="0.01"/>
+    </ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="rattle_RL" valueReference="110" causality="output" variability="continuous" initial="calculated"
+        description="Length of the rear left coil-over S1-S4 minus its design length, extension positive">
+      <Real unit="m" nominal="0.01"/>
+    </ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="rattle_RR" valueReference="111" causality="output" variability="continuous" initial="calculated"
+        description="Length of the rear right coil-over S1-S4 minus its design length, extension positive">
+      <Real unit="m" nominal="0.01"/>
+    </ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="F_tyre_FL" valueReference="112" causality="output" variability="continuous" initial="calculated"
+        description="Vertical tyre force of the front left wheel (never negative: the wheel may leave the post)">
+      <Real unit="N" nominal="5000.0"/>
+    </ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="F_tyre_FR" valueReference="113" causality="output" variability="continuous" initial="calculated"
+        description="Vertical tyre force of the front right wheel (never negative: the wheel may leave the post)">
+      <Real unit="N" nominal="5000.0"/>
+    </ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="F_tyre_RL" valueReference="114" causality="output" variability="continuous" initial="calculated"
+        description="Vertical tyre force of the rear left wheel (never negative: the wheel may leave the post)">
+      <Real unit="N" nominal="5000.0"/>
+    </ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="F_tyre_RR" valueReference="115" causality="output" variability="continuous" initial="calculated"
+        description="Vertical tyre force of the rear right wheel (never negative: the wheel may leave the post)">
+      <Real unit="N" nominal="5000.0"/>
+    </ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="damper_force_FL" valueReference="116" causality="output" variability="continuous" initial="calculated"
+        description="Force of the front left damper along S1-S4, tension positive (it resists extension)">
+      <Real unit="N" nominal="1000.0"/>
+    </ScalarVariable>
+    <!-- index 30 -->
+    <ScalarVariable name="damper_force_FR" valueReference="117" causality="output" variability="continuous" initial="calculated"
+        description="Force of the front right damper along S1-S4, tension positive (it resists extension)">
+      <Real unit="N" nominal="1000.0"/>
+    </ScalarVariable>
+    <!-- index 31 -->
+    <ScalarVariable name="damper_force_RL" valueReference="118" causality="output" variability="continuous" initial="calculated"
+        description="Force of the rear left damper along S1-S4, tension positive (it resists extension)">
+      <Real unit="N" nominal="1000.0"/>
+    </ScalarVariable>
+    <!-- index 32 -->
+    <ScalarVariable name="damper_force_RR" valueReference="119" causality="output" variability="continuous" initial="calculated"
+        description="Force of the rear right damper along S1-S4, tension positive (it resists extension)">
+      <Real unit="N" nominal="1000.0"/>
+    </ScalarVariable>
+    <!-- index 33 -->
+    <ScalarVariable name="heave" valueReference="120" causality="output" variability="continuous" initial="calculated"
+        description="Height of the chassis CoG above its design position">
+      <Real unit="m" nominal="0.01"/>
+    </ScalarVariable>
+    <!-- index 34 -->
+    <ScalarVariable name="roll" valueReference="121" causality="output" variability="continuous" initial="calculated"
+        description="Roll angle of the chassis (about x, left side up positive; Rxyz Cardan angle)">
+      <Real unit="rad" nominal="0.01"/>
+    </ScalarVariable>
+    <!-- index 35 -->
+    <ScalarVariable name="pitch" valueReference="122" causality="output" variability="continuous" initial="calculated"
+        description="Pitch angle of the chassis (about y, nose down positive; Rxyz Cardan angle)">
+      <Real unit="rad" nominal="0.01"/>
+    </ScalarVariable>
+    <!-- index 36 -->
+    <ScalarVariable name="heave_rate" valueReference="123" causality="output" variability="continuous" initial="calculated"
+        description="Vertical velocity of the chassis CoG">
+      <Real unit="m/s" nominal="0.1"/>
+    </ScalarVariable>
+    <!-- index 37 -->
+    <ScalarVariable name="roll_rate" valueReference="124" causality="output" variability="continuous" initial="calculated"
+        description="Rate of the roll angle">
+      <Real unit="rad/s" nominal="0.1"/>
+    </ScalarVariable>
+    <!-- index 38 -->
+    <ScalarVariable name="pitch_rate" valueReference="125" causality="output" variability="continuous" initial="calculated"
+        description="Rate of the pitch angle">
+      <Real unit="rad/s" nominal="0.1"/>
+    </ScalarVariable>
+    <!-- index 39 -->
+    <ScalarVariable name="heave_acceleration" valueReference="126" causality="output" variability="continuous" initial="calculated"
+        description="Vertical acceleration of the chassis CoG">
+      <Real unit="m/s2" nominal="1.0"/>
+    </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="roll_acceleration" valueReference="127" causality="output" variability="continuous" initial="calculated"
+        description="Second derivative of the roll angle">
+      <Real unit="rad/s2" nominal="1.0"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="pitch_acceleration" valueReference="128" causality="output" variability="continuous" initial="calculated"
+        description="Second derivative of the pitch angle">
+      <Real unit="rad/s2" nominal="1.0"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="f_comfort" valueReference="129" causality="output" variability="continuous" initial="calculated"
+        description="Comfort objective of the paper (its eq. 6): the mean over the four corners of the RMS of a_body over [2 s, t] (0 before 2 s)">
+      <Real unit="m/s2" nominal="1.0"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="f_handling" valueReference="130" causality="output" variability="continuous" initial="calculated"
+        description="Handling objective of the paper (its eq. 7): the mean over the wheels of the minimum over [2 s, t] of F_tyre / F_static, in per cent (100 before 2 s)">
+      <Real unit="%" nominal="50.0"/>
+    </ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="travel_rms" valueReference="131" causality="output" variability="continuous" initial="calculated"
+        description="Mean over the corners of the RMS of rattle over [2 s, t]">
+      <Real unit="m" nominal="0.01"/>
+    </ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="tyre_load_rms" valueReference="132" causality="output" variability="continuous" initial="calculated"
+        description="Mean over the wheels of the RMS of F_tyre - F_static over [2 s, t]">
+      <Real unit="N" nominal="500.0"/>
+    </ScalarVariable>
+    <!-- index 46 -->
+    <ScalarVariable name="a_wk_rms" valueReference="133" causality="output" variability="continuous" initial="calculated"
+        description="ISO 2631-1 Wk-weighted RMS of the vertical acceleration of the chassis CoG over [2 s, t]">
+      <Real unit="m/s2" nominal="1.0"/>
+    </ScalarVariable>
+    <!-- index 47 -->
+    <ScalarVariable name="constraint_violation" valueReference="134" causality="output" variability="continuous" initial="calculated"
+        description="2-norm of the multibody position constraints after the step">
+      <Real unit="m" nominal="1e-10"/>
+    </ScalarVariable>
+    <!-- index 48 -->
+    <ScalarVariable name="velocity_violation" valueReference="135" causality="output" variability="continuous" initial="calculated"
+        description="2-norm of the multibody velocity constraints after the step">
+      <Real unit="m/s" nominal="1e-10"/>
+    </ScalarVariable>
+    <!-- index 49 -->
+    <ScalarVariable name="chassis_mass" valueReference="1000" causality="parameter" variability="fixed"
+        description="Mass of the chassis (the sprung body)">
+      <Real unit="kg" start="1660.0" min="100.0" max="10000.0"/>
+    </ScalarVariable>
+    <!-- index 50 -->
+    <ScalarVariable name="chassis_Ixx" valueReference="1001" causality="parameter" variability="fixed"
+        description="Principal moment of inertia I_xx of the chassis about its CoG">
+      <Real unit="kg.m2" start="600.0" min="10.0" max="50000.0"/>
+    </ScalarVariable>
+    <!-- index 51 -->
+    <ScalarVariable name="chassis_Iyy" valueReference="1002" causality="parameter" variability="fixed"
+        description="Principal moment of inertia I_yy of the chassis about its CoG">
+      <Real unit="kg.m2" start="2800.0" min="10.0" max="50000.0"/>
+    </ScalarVariable>
+    <!-- index 52 -->
+    <ScalarVariable name="chassis_Izz" valueReference="1003" causality="parameter" variability="fixed"
+        description="Principal moment of inertia I_zz of the chassis about its CoG">
+      <Real unit="kg.m2" start="3100.0" min="10.0" max="50000.0"/>
+    </ScalarVariable>
+    <!-- index 53 -->
+    <ScalarVariable name="lower_arm_mass_front" valueReference="1004" causality="parameter" variability="fixed"
+        description="Mass of each front lower arm">
+      <Real unit="kg" start="5.0" min="0.1" max="100.0"/>
+    </ScalarVariable>
+    <!-- index 54 -->
+    <ScalarVariable name="upper_arm_mass_front" valueReference="1005" causality="parameter" variability="fixed"
+        description="Mass of each front upper arm">
+      <Real unit="kg" start="3.0" min="0.1" max="100.0"/>
+    </ScalarVariable>
+    <!-- index 55 -->
+    <ScalarVariable name="knuckle_mass_front" valueReference="1006" causality="parameter" variability="fixed"
+        description="Mass of each front knuckle with its wheel">
+      <Real unit="kg" start="42.0" min="1.0" max="500.0"/>
+    </ScalarVariable>
+    <!-- index 56 -->
+    <ScalarVariable name="spring_stiffness_front" valueReference="1007" causality="parameter" variability="fixed"
+        description="Stiffness of each front coil spring (along S1-S4)">
+      <Real unit="N/m" start="71600.0" min="1000.0" max="1000000.0"/>
+    </ScalarVariable>
+    <!-- index 57 -->
+    <ScalarVariable name="spring_free_length_front" valueReference="1008" causality="parameter" variability="fixed"
+        description="Free length of each front coil spring; with the default the design position is the static equilibrium at the design load">
+      <Real unit="m" start="0.550832837" min="0.3" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 58 -->
+    <ScalarVariable name="damping_front" valueReference="1009" causality="parameter" variability="fixed"
+        description="Coefficient of each front linear damper (damper_model 0)">
+      <Real unit="N.s/m" start="5960.0" min="0.0" max="100000.0"/>
+    </ScalarVariable>
+    <!-- index 59 -->
+    <ScalarVariable name="tyre_stiffness_front" valueReference="1010" causality="parameter" variability="fixed"
+        description="Vertical stiffness of each front tyre">
+      <Real unit="N/m" start="250000.0" min="10000.0" max="2000000.0"/>
+    </ScalarVariable>
+    <!-- index 60 -->
+    <ScalarVariable name="tyre_damping_front" valueReference="1011" causality="parameter" variability="fixed"
+        description="Vertical damping of each front tyre">
+      <Real unit="N.s/m" start="150.0" min="0.0" max="10000.0"/>
+    </ScalarVariable>
+    <!-- index 61 -->
+    <ScalarVariable name="tyre_free_radius_front" valueReference="1012" causality="parameter" variability="fixed"
+        description="Free radius of each front tyre (wheel centre to post at zero load)">
+      <Real unit="m" start="0.32996335" min="0.2" max="0.5"/>
+    </ScalarVariable>
+    <!-- index 62 -->
+    <ScalarVariable name="tyre_horizontal_stiffness_front" valueReference="1013" causality="parameter" variability="fixed"
+        description="Horizontal (x and y) stiffness that holds each front wheel centre on the rig">
+      <Real unit="N/m" start="100000.0" min="0.0" max="10000000.0"/>
+    </ScalarVariable>
+    <!-- index 63 -->
+    <ScalarVariable name="tyre_horizontal_damping_front" valueReference="1014" causality="parameter" variability="fixed"
+        description="Horizontal damping of each front wheel on the rig">
+      <Real unit="N.s/m" start="1000.0" min="0.0" max="100000.0"/>
+    </ScalarVariable>
+    <!-- index 64 -->
+    <ScalarVariable name="anti_roll_bar_front" valueReference="1015" causality="parameter" variability="fixed"
+        description="Rate of the front anti-roll bar at the wheels in opposite-phase travel">
+      <Real unit="N/m" start="15000.0" min="0.0" max="1000000.0"/>
+    </ScalarVariable>
+    <!-- index 65 -->
+    <ScalarVariable name="lower_arm_mass_rear" valueReference="1016" causality="parameter" variability="fixed"
+        description="Mass of each rear lower arm">
+      <Real unit="kg" start="5.0" min="0.1" max="100.0"/>
+    </ScalarVariable>
+    <!-- index 66 -->
+    <ScalarVariable name="upper_arm_mass_rear" valueReference="1017" causality="parameter" variability="fixed"
+        description="Mass of each rear upper arm">
+      <Real unit="kg" start="3.0" min="0.1" max="100.0"/>
+    </ScalarVariable>
+    <!-- index 67 -->
+    <ScalarVariable name="knuckle_mass_rear" valueReference="1018" causality="parameter" variability="fixed"
+        description="Mass of each rear knuckle with its wheel">
+      <Real unit="kg" start="37.0" min="1.0" max="500.0"/>
+    </ScalarVariable>
+    <!-- index 68 -->
+    <ScalarVariable name="spring_stiffness_rear" valueReference="1019" causality="parameter" variability="fixed"
+        description="Stiffness of each rear coil spring (along S1-S4)">
+      <Real unit="N/m" start="66800.0" min="1000.0" max="1000000.0"/>
+    </ScalarVariable>
+    <!-- index 69 -->
+    <ScalarVariable name="spring_free_length_rear" valueReference="1020" causality="parameter" variability="fixed"
+        description="Free length of each rear coil spring; with the default the design position is the static equilibrium at the design load">
+      <Real unit="m" start="0.538018746" min="0.3" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 70 -->
+    <ScalarVariable name="damping_rear" valueReference="1021" causality="parameter" variability="fixed"
+        description="Coefficient of each rear linear damper (damper_model 0)">
+      <Real unit="N.s/m" start="5250.0" min="0.0" max="100000.0"/>
+    </ScalarVariable>
+    <!-- index 71 -->
+    <ScalarVariable name="tyre_stiffness_rear" valueReference="1022" causality="parameter" variability="fixed"
+        description="Vertical stiffness of each rear tyre">
+      <Real unit="N/m" start="250000.0" min="10000.0" max="2000000.0"/>
+    </ScalarVariable>
+    <!-- index 72 -->
+    <ScalarVariable name="tyre_damping_rear" valueReference="1023" causality="parameter" variability="fixed"
+        description="Vertical damping of each rear tyre">
+      <Real unit="N.s/m" start="150.0" min="0.0" max="10000.0"/>
+    </ScalarVariable>
+    <!-- index 73 -->
+    <ScalarVariable name="tyre_free_radius_rear" valueReference="1024" causality="parameter" variability="fixed"
+        description="Free radius of each rear tyre (wheel centre to post at zero load)">
+      <Real unit="m" start="0.32633365" min="0.2" max="0.5"/>
+    </ScalarVariable>
+    <!-- index 74 -->
+    <ScalarVariable name="tyre_horizontal_stiffness_rear" valueReference="1025" causality="parameter" variability="fixed"
+        description="Horizontal (x and y) stiffness that holds each rear wheel centre on the rig">
+      <Real unit="N/m" start="100000.0" min="0.0" max="10000000.0"/>
+    </ScalarVariable>
+    <!-- index 75 -->
+    <ScalarVariable name="tyre_horizontal_damping_rear" valueReference="1026" causality="parameter" variability="fixed"
+        description="Horizontal damping of each rear wheel on the rig">
+      <Real unit="N.s/m" start="1000.0" min="0.0" max="100000.0"/>
+    </ScalarVariable>
+    <!-- index 76 -->
+    <ScalarVariable name="anti_roll_bar_rear" valueReference="1027" causality="parameter" variability="fixed"
+        description="Rate of the rear anti-roll bar at the wheels in opposite-phase travel">
+      <Real unit="N/m" start="8000.0" min="0.0" max="1000000.0"/>
+    </ScalarVariable>
+    <!-- index 77 -->
+    <ScalarVariable name="map_knee_force_soft" valueReference="1028" causality="parameter" variability="fixed"
+        description="Knee force of the CVSA map at the softest current (rebound)">
+      <Real unit="N" start="400.0" min="0.0" max="50000.0"/>
+    </ScalarVariable>
+    <!-- index 78 -->
+    <ScalarVariable name="map_knee_force_hard" valueReference="1029" causality="parameter" variability="fixed"
+        description="Knee force of the CVSA map at the hardest current (rebound)">
+      <Real unit="N" start="3000.0" min="0.0" max="50000.0"/>
+    </ScalarVariable>
+    <!-- index 79 -->
+    <ScalarVariable name="map_slope_soft" valueReference="1030" causality="parameter" variability="fixed"
+        description="High-speed slope of the CVSA map at the softest current">
+      <Real unit="N.s/m" start="800.0" min="1.0" max="100000.0"/>
+    </ScalarVariable>
+    <!-- index 80 -->
+    <ScalarVariable name="map_slope_hard" valueReference="1031" causality="parameter" variability="fixed"
+        description="High-speed slope of the CVSA map at the hardest current">
+      <Real unit="N.s/m" start="3000.0" min="1.0" max="100000.0"/>
+    </ScalarVariable>
+    <!-- index 81 -->
+    <ScalarVariable name="map_knee_velocity" valueReference="1032" causality="parameter" variability="fixed"
+        description="Knee velocity of the CVSA map">
+      <Real unit="m/s" start="0.1" min="0.001" max="10.0"/>
+    </ScalarVariable>
+    <!-- index 82 -->
+    <ScalarVariable name="map_compression_ratio" valueReference="1033" causality="parameter" variability="fixed"
+        description="Compression force of the CVSA map relative to rebound">
+      <Real unit="1" start="0.5" min="0.01" max="10.0"/>
+    </ScalarVariable>
+    <!-- index 83 -->
+    <ScalarVariable name="hydraulic_gas_pressure" valueReference="1034" causality="parameter" variability="fixed"
+        description="Gas pressure of the hydraulic dampers' reservoirs at the design length (damper_model 2)">
+      <Real unit="Pa" start="500000.0" min="150000.0" max="5000000.0"/>
+    </ScalarVariable>
+    <!-- index 84 -->
+    <ScalarVariable name="hydraulic_bulk_modulus" valueReference="1035" causality="parameter" variability="fixed"
+        description="Effective bulk modulus of the oil (damper_model 2)">
+      <Real unit="Pa" start="1200000000.0" min="100000000.0" max="3000000000.0"/>
+    </ScalarVariable>
+    <!-- index 85 -->
+    <ScalarVariable name="hydraulic_friction" valueReference="1036" causality="parameter" variability="fixed"
+        description="Seal friction of the hydraulic dampers (damper_model 2)">
+      <Real unit="N" start="30.0" min="0.0" max="1000.0"/>
+    </ScalarVariable>
+    <!-- index 86 -->
+    <ScalarVariable name="valve_time_constant" valueReference="1100" causality="parameter" variability="fixed"
+        description="First-order lag of the four valve currents (0: none; a positive value gives each damper a lag state)">
+      <Real unit="s" start="0.0" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 87 -->
+    <ScalarVariable name="max_step" valueReference="1101" causality="parameter" variability="fixed"
+        description="Largest internal step of the multibody integration; a communication step is split into equal substeps no longer than this">
+      <Real unit="s" start="0.001" min="1e-06" max="0.01"/>
+    </ScalarVariable>
+    <!-- index 88 -->
+    <ScalarVariable name="speed" valueReference="1102" causality="parameter" variability="fixed"
+        description="Vehicle speed at which the road is seen (white noise corner 2 pi 0.011 speed; ISO time scale and rear delay)">
+      <Real unit="m/s" start="20.0" min="0.1" max="100.0"/>
+    </ScalarVariable>
+    <!-- index 89 -->
+    <ScalarVariable name="road_amplitude" valueReference="1103" causality="parameter" variability="fixed"
+        description="Road type 0: the largest |z| of the four posts after scaling (the paper: at most 4.2 cm); 0: not scaled">
+      <Real unit="m" start="0.042" min="0.0" max="0.2"/>
+    </ScalarVariable>
+    <!-- index 90 -->
+    <ScalarVariable name="wheelbase" valueReference="1104" causality="parameter" variability="fixed"
+        description="Road type 1: the rear wheels see the front track delayed by wheelbase / speed">
+      <Real unit="m" start="2.843" min="0.0" max="20.0"/>
+    </ScalarVariable>
+    <!-- index 91 -->
+    <ScalarVariable name="run_length" valueReference="1105" causality="parameter" variability="fixed"
+        description="Road type 0: length of the generated run from the start time; after it the posts settle">
+      <Real unit="s" start="12.0" min="0.001" max="3600.0"/>
+    </ScalarVariable>
+    <!-- index 92 -->
+    <ScalarVariable name="noise_interval" valueReference="1106" causality="parameter" variability="fixed"
+        description="Road type 0: sample interval of the white noise">
+      <Real unit="s" start="0.001" min="1e-05" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 93 -->
+    <ScalarVariable name="rig_cutoff" valueReference="1107" causality="parameter" variability="fixed"
+        description="Road type 0: -3 dB frequency of the rig low-pass that makes the height and its rate continuous">
+      <Real unit="Hz" start="20.0" min="0.1" max="1000.0"/>
+    </ScalarVariable>
+    <!-- index 94 -->
+    <ScalarVariable name="damper_model" valueReference="2000" causality="parameter" variability="fixed"
+        description="Damper physics of all four dampers: 0 linear (damping_front, damping_rear), 1 the quasi-static CVSA map g(i, v) (default), 2 the two-chamber hydraulic CVSA damper (its stiff chamber states integrated implicitly inside each step)">
+      <Integer start="1" min="0" max="2"/>
+    </ScalarVariable>
+    <!-- index 95 -->
+    <ScalarVariable name="road_type" valueReference="2001" causality="parameter" variability="fixed"
+        description="0: the paper's filtered white noise, independent per wheel, scaled to road_amplitude; 1: an ISO 8608 road of class road_class at speed, left and right tracks independent, rear = front delayed by wheelbase/speed">
+      <Integer start="0" min="0" max="1"/>
+    </ScalarVariable>
+    <!-- index 96 -->
+    <ScalarVariable name="road_class" valueReference="2002" causality="parameter" variability="fixed"
+        description="ISO 8608 class 0..7 = A..H (type 0 uses it only when road_amplitude = 0)">
+      <Integer start="2" min="0" max="7"/>
+    </ScalarVariable>
+    <!-- index 97 -->
+    <ScalarVariable name="road_seed" valueReference="2003" causality="parameter" variability="fixed"
+        description="Seed of the random road; each wheel (type 0) and each track (type 1) draws from its own stream of it">
+      <Integer start="1" min="0" max="2147483647"/>
+    </ScalarVariable>
+    <!-- index 98 -->
+    <ScalarVariable name="harmonics" valueReference="2004" causality="parameter" variability="fixed"
+        description="Road type 1: number of harmonics per track">
+      <Integer start="1000" min="1" max="100000"/>
+    </ScalarVariable>
+    <!-- index 99 -->
+    <ScalarVariable name="use_road_inputs" valueReference="3000" causality="parameter" variability="fixed"
+        description="false (default): the rig's own road generator drives the posts (the same road as SemiActiveCar); true: the inputs z_road_* and dz_road_* do">
+      <Boolean start="false"/>
+    </ScalarVariable>
+  </ModelVariables>
+
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="13" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="14" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="15" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="16" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="17" dependencies=""/>
+      <Unknown index="18" dependencies=""/>
+      <Unknown index="19" dependencies=""/>
+      <Unknown index="20" dependencies=""/>
+      <Unknown index="21" dependencies=""/>
+      <Unknown index="22" dependencies=""/>
+      <Unknown index="23" dependencies=""/>
+      <Unknown index="24" dependencies=""/>
+      <Unknown index="25" dependencies=""/>
+      <Unknown index="26" dependencies=""/>
+      <Unknown index="27" dependencies=""/>
+      <Unknown index="28" dependencies=""/>
+      <Unknown index="29" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="30" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="31" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="32" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="33" dependencies=""/>
+      <Unknown index="34" dependencies=""/>
+      <Unknown index="35" dependencies=""/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies=""/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="40" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="41" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies=""/>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

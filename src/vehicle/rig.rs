@@ -1,0 +1,263 @@
+//! The car on the four-poster rig as one run: the multibody car ([`super::car`]), its road (the
+//! rig's own generator or heights from outside), an optional semi-active controller, and the
+//! running ride metrics. The `SemiActiveCar` and `CarPlant` FMUs are thin bindings of this.
+//!
+//! One communication step from t_k, with the car's signals y_k at t_k:
+//! 1. the road posts at t_k: the generator's exact height, rate and curvature, or the inputs'
+//!    height and rate with a curvature from their last two rates ([`RateHistory`]);
+//! 2. the valve currents at t_k: the controller's i_k = c(x_k, y_k) (direct feedthrough), or
+//!    the inputs';
+//! 3. the car advances to t_{k+1} with the road held and the currents held;
+//! 4. the controller's integrators advance with y_k held (zero-order hold);
+//! 5. the signals y_{k+1} and the metrics at t_{k+1}.
+//!
+//! This is the coupling a Gauss-Seidel master gives the car and the controller FMUs, so the
+//! integrated model and the coupled units agree.
+use super::car::{Car, CarSignals, CarStructure};
+use super::four_poster::FourPosterRoad;
+use super::ride_metrics::{RideMetrics, RideSample, RideValues};
+use super::road_hold::RateHistory;
+use crate::control::{ControllerState, Measurements, SemiActiveController};
+use crate::mbs::{MbsError, SystemState};
+use std::sync::Arc;
+
+/// Where the road heights come from.
+#[derive(Clone, Debug)]
+pub enum RoadSource {
+    /// The rig's generator, evaluated exactly at every communication point (time since the run
+    /// started).
+    Generator(Arc<FourPosterRoad>),
+    /// Heights and rates set from outside before every step.
+    Inputs,
+}
+
+/// Everything a step needs from outside (used as far as the run's sources say).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RigInputs {
+    pub z_road: [f64; 4],
+    pub dz_road: [f64; 4],
+    pub i_valve: [f64; 4],
+}
+
+/// The state of a run between steps: a value (with [`SystemState`] for the car).
+#[derive(Clone, Debug)]
+pub struct RigState {
+    pub car: SystemState,
+    pub history: [RateHistory; 4],
+    pub controller: ControllerState,
+    pub currents: [f64; 4],
+    pub metrics: RideMetrics,
+    /// The signals at the state's time; `None` in a state read back from its serialised form,
+    /// whose restore computes them from the car's state (bitwise the same).
+    pub signals: Option<CarSignals>,
+    pub start_time: f64,
+}
+
+/// A run of the car on the rig.
+#[derive(Clone)]
+pub struct Rig {
+    car: Car,
+    road: RoadSource,
+    controller: Option<SemiActiveController>,
+    state: RigStateParts,
+    /// The car's state at the start of the current step, to roll a failed step back.
+    backup: SystemState,
+}
+
+/// The parts of [`RigState`] besides the car's.
+#[derive(Clone, Debug)]
+struct RigStateParts {
+    history: [RateHistory; 4],
+    controller: ControllerState,
+    currents: [f64; 4],
+    metrics: RideMetrics,
+    signals: CarSignals,
+    start_time: f64,
+}
+
+impl Rig {
+    /// Builds the car in its static equilibrium on the road's heights at `start_time`, with the
+    /// currents `currents` until a controller or the inputs set others.
+    pub fn new(
+        structure: &CarStructure,
+        values: &[(&str, f64)],
+        road: RoadSource,
+        controller: Option<SemiActiveController>,
+        start_time: f64,
+        step: f64,
+        inputs: &RigInputs,
+    ) -> Result<Self, String> {
+        let heights = match &road {
+            RoadSource::Generator(generator) => generator.eval(0.0).map(|[z, _, _]| z),
+            RoadSource::Inputs => inputs.z_road,
+        };
+        let mut car = Car::build(structure, values, heights).map_err(|e| e.to_string())?;
+        car.system_mut().set_time(start_time);
+        let signals = car.signals();
+        let mut metrics = RideMetrics::new(car.static_loads(), step);
+        metrics.update(start_time, &sample(&signals));
+        let backup = car.system().snapshot();
+        let mut rig = Self {
+            car,
+            road,
+            controller,
+            state: RigStateParts {
+                history: [RateHistory::default(); 4],
+                controller: ControllerState::default(),
+                currents: inputs.i_valve,
+                metrics,
+                signals,
+                start_time,
+            },
+            backup,
+        };
+        rig.state.currents = rig.currents_at(inputs);
+        Ok(rig)
+    }
+
+    pub fn car(&self) -> &Car {
+        &self.car
+    }
+    pub fn controller(&self) -> Option<&SemiActiveController> {
+        self.controller.as_ref()
+    }
+    /// Changes the controller's parameters (its integrators keep their state).
+    pub fn set_controller(&mut self, controller: SemiActiveController) {
+        self.controller = Some(controller);
+    }
+    pub fn signals(&self) -> &CarSignals {
+        &self.state.signals
+    }
+    pub fn metrics(&self) -> RideValues {
+        self.state.metrics.values()
+    }
+    /// The valve currents commanded over the last (or next) step.
+    pub fn currents(&self) -> [f64; 4] {
+        self.state.currents
+    }
+    pub fn time(&self) -> f64 {
+        self.car.time()
+    }
+
+    /// The controller's currents for the current signals, or the inputs' without one.
+    fn currents_at(&self, inputs: &RigInputs) -> [f64; 4] {
+        match &self.controller {
+            Some(c) => c.currents(&self.state.controller, &measurements(&self.state.signals)),
+            None => inputs.i_valve,
+        }
+    }
+
+    /// The outputs that feel the inputs at once (the currents), after the host set them.
+    pub fn refresh(&mut self, inputs: &RigInputs) {
+        self.state.currents = self.currents_at(inputs);
+    }
+
+    /// One communication step from `time` by `step` with internal steps of at most `max_step`.
+    /// On failure the run is rolled back to `time` and stays usable there.
+    pub fn step(
+        &mut self,
+        time: f64,
+        step: f64,
+        max_step: f64,
+        inputs: &RigInputs,
+    ) -> Result<(), MbsError> {
+        self.car.system_mut().set_time(time);
+        self.car.system().backup_into(&mut self.backup);
+        let since_start = time - self.state.start_time;
+        for k in 0..4 {
+            let [z, dz, ddz] = match &self.road {
+                RoadSource::Generator(road) => road.eval(since_start)[k],
+                RoadSource::Inputs => {
+                    let (z, dz) = (inputs.z_road[k], inputs.dz_road[k]);
+                    [z, dz, self.state.history[k].curvature(time, dz)]
+                }
+            };
+            self.car.set_road_hold(k, z, dz, ddz);
+        }
+        self.state.currents = self.currents_at(inputs);
+        for (k, &i) in self.state.currents.iter().enumerate() {
+            self.car.set_valve_current(k, i)?;
+        }
+        if let Err(e) = self.car.advance(step, max_step) {
+            let _ = self.car.system_mut().restore(&self.backup);
+            return Err(e);
+        }
+        if let RoadSource::Inputs = self.road {
+            for (h, &dz) in self.state.history.iter_mut().zip(&inputs.dz_road) {
+                h.push(time, dz);
+            }
+        }
+        if let Some(c) = &self.controller {
+            c.advance(
+                &mut self.state.controller,
+                &measurements(&self.state.signals),
+                step,
+            );
+        }
+        self.state.signals = self.car.signals();
+        self.state
+            .metrics
+            .update(time + step, &sample(&self.state.signals));
+        Ok(())
+    }
+
+    /// The run's state.
+    pub fn save(&self) -> RigState {
+        let s = &self.state;
+        RigState {
+            car: self.car.system().snapshot(),
+            history: s.history,
+            controller: s.controller,
+            currents: s.currents,
+            metrics: s.metrics,
+            signals: Some(s.signals),
+            start_time: s.start_time,
+        }
+    }
+
+    /// The run's state into an existing value, allocation-free.
+    pub fn save_into(&self, into: &mut RigState) {
+        let s = &self.state;
+        self.car.system().snapshot_into(&mut into.car);
+        into.history = s.history;
+        into.controller = s.controller;
+        into.currents = s.currents;
+        into.metrics = s.metrics;
+        into.signals = Some(s.signals);
+        into.start_time = s.start_time;
+    }
+
+    /// Back to a saved state of a run of the same car (same structure and parameters).
+    pub fn restore(&mut self, state: &RigState) -> Result<(), MbsError> {
+        self.car.system_mut().restore(&state.car)?;
+        let signals = match state.signals {
+            Some(signals) => signals,
+            None => self.car.signals(),
+        };
+        self.state = RigStateParts {
+            history: state.history,
+            controller: state.controller,
+            currents: state.currents,
+            metrics: state.metrics,
+            signals,
+            start_time: state.start_time,
+        };
+        Ok(())
+    }
+}
+
+fn measurements(signals: &CarSignals) -> Measurements {
+    Measurements {
+        body_acceleration: signals.a_body,
+        rattle_velocity: signals.v_rattle,
+    }
+}
+
+fn sample(signals: &CarSignals) -> RideSample {
+    RideSample {
+        body_acceleration: signals.a_body,
+        rattle: signals.rattle,
+        tyre_force: signals.f_tyre,
+        cog_acceleration: signals.a_cog,
+    }
+}
