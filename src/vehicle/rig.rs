@@ -131,7 +131,8 @@ impl Rig {
     pub fn metrics(&self) -> RideValues {
         self.state.metrics.values()
     }
-    /// The valve currents commanded over the last (or next) step.
+    /// The valve currents for the step from the current time (the controller's at the current
+    /// signals, or the inputs').
     pub fn currents(&self) -> [f64; 4] {
         self.state.currents
     }
@@ -198,6 +199,8 @@ impl Rig {
         self.state
             .metrics
             .update(time + step, &sample(&self.state.signals));
+        // The currents the next step will use, as outputs at the new time.
+        self.state.currents = self.currents_at(inputs);
         Ok(())
     }
 
