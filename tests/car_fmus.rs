@@ -28,7 +28,7 @@ fn started(fmu: &Fmu, integers: &[(&str, i32)]) -> Instance {
     instance
 }
 
-fn run(fmu: &Fmu, instance: &Instance, steps: usize) {
+fn run(instance: &Instance, steps: usize) {
     for k in 0..steps {
         assert_ok(instance.do_step(k as f64 * 1e-3, 1e-3, true), "doStep");
     }
@@ -74,7 +74,7 @@ fn the_standard_controller_beats_the_passive_car_on_comfort() {
     for (seed, seconds) in [(1, 12.0), (2, 6.0), (3, 6.0), (4, 6.0)] {
         let comfort = |mode: i32| {
             let i = started(&fmu, &[("controller_mode", mode), ("road_seed", seed)]);
-            run(&fmu, &i, (seconds / 1e-3) as usize);
+            run(&i, (seconds / 1e-3) as usize);
             outputs(&fmu, &i, &["f_comfort", "f_handling"])
         };
         let (passive, standard) = (comfort(0), comfort(1));
