@@ -71,3 +71,30 @@ fn stepping_does_not_allocate() {
     let n = counted(|| car.advance(0.5, 1e-3).unwrap());
     assert_eq!(n, 0, "allocations while stepping (ISO road function)");
 }
+
+fn mechanism(name: &str) -> suspension_fmu::mbs::System {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("mechanisms").join(name);
+    suspension_fmu::mbs::file::MechanismFile::load(&path)
+        .unwrap()
+        .build_system()
+        .unwrap()
+}
+
+#[test]
+fn sparse_factorisation_singular_positions_and_snapshots_do_not_allocate() {
+    // 81 bodies: the block-sparse factorisation of S.
+    let mut chain = mechanism("four_bar_chain_40.json");
+    chain.advance(0.01, 1e-3).unwrap();
+    let mut snapshot = chain.snapshot();
+    let n = counted(|| {
+        chain.advance(0.05, 1e-3).unwrap();
+        chain.snapshot_into(&mut snapshot);
+        chain.advance(0.01, 1e-3).unwrap();
+        chain.restore(&snapshot).unwrap();
+    });
+    assert_eq!(n, 0, "allocations while stepping the sparse chain");
+    // The cranks pass horizontal at about 0.13 s: stage projections and refactorisations.
+    let mut singular = mechanism("four_bar_chain.json");
+    let n = counted(|| singular.advance(0.3, 1e-3).unwrap());
+    assert_eq!(n, 0, "allocations while stepping through singular positions");
+}

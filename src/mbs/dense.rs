@@ -27,6 +27,10 @@ pub struct PivotedCholesky {
     padded: Vec<f64>,
     rank: usize,
     rel_tol: f64,
+    /// Per position: the diagonal, before elimination, of the row pivoted there.
+    original: Vec<f64>,
+    /// Smallest kept pivot relative to its row's diagonal before elimination.
+    min_ratio: f64,
 }
 
 impl Clone for PivotedCholesky {
@@ -45,6 +49,7 @@ impl Clone for PivotedCholesky {
         self.rank = source.rank;
         self.rel_tol = source.rel_tol;
         self.inverse.clone_from(&source.inverse);
+        self.min_ratio = source.min_ratio;
         self.perm.clone_from(&source.perm);
         for (scratch, len) in [
             (&mut self.a, n * n),
@@ -52,6 +57,7 @@ impl Clone for PivotedCholesky {
             (&mut self.inv_diag, n),
             (&mut self.work, n),
             (&mut self.padded, source.stride),
+            (&mut self.original, n),
         ] {
             scratch.resize(len, 0.0);
         }
@@ -72,6 +78,8 @@ impl PivotedCholesky {
             padded: vec![0.0; n.div_ceil(8) * 8],
             rank: 0,
             rel_tol,
+            original: vec![0.0; n],
+            min_ratio: 1.0,
         }
     }
     pub fn dim(&self) -> usize {
@@ -80,6 +88,13 @@ impl PivotedCholesky {
     /// Numerical rank found by the last factorisation.
     pub fn rank(&self) -> usize {
         self.rank
+    }
+    /// Smallest kept pivot of the last factorisation relative to its row's diagonal before
+    /// elimination: the squared sine of the smallest angle (in the metric of the factorised
+    /// matrix) between a kept row and the span of the rows pivoted before it. Near a singular
+    /// position of a mechanism it tends to zero.
+    pub fn min_ratio(&self) -> f64 {
+        self.min_ratio
     }
     /// Storage for the matrix to factorise (row-major, full symmetric).
     pub fn matrix_mut(&mut self) -> &mut [f64] {
@@ -95,6 +110,10 @@ impl PivotedCholesky {
             *p = i;
         }
         let max_diag = (0..n).map(|i| a[i * n + i]).fold(0.0, f64::max);
+        for (i, o) in self.original.iter_mut().enumerate() {
+            *o = a[i * n + i];
+        }
+        self.min_ratio = 1.0;
         let tol = self.rel_tol * max_diag.max(f64::MIN_POSITIVE);
         self.rank = n;
         for k in 0..n {
@@ -108,6 +127,7 @@ impl PivotedCholesky {
             if piv != k {
                 // Symmetric swap of rows/columns k and piv in lower-triangular storage.
                 self.perm.swap(k, piv);
+                self.original.swap(k, piv);
                 a.swap(k * n + k, piv * n + piv);
                 for j in 0..k {
                     a.swap(k * n + j, piv * n + j);
@@ -119,6 +139,7 @@ impl PivotedCholesky {
                     a.swap(i * n + k, i * n + piv);
                 }
             }
+            self.min_ratio = self.min_ratio.min(dmax / self.original[k]);
             let d = dmax.sqrt();
             a[k * n + k] = d;
             self.inv_diag[k] = 1.0 / d;

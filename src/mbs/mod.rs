@@ -55,6 +55,7 @@ pub mod integrator;
 pub mod joint;
 pub mod linear;
 pub mod signal;
+pub mod sparse;
 pub mod system;
 
 pub use body::{BodyRef, BodyState, BodyStates, Marker, RigidBody};

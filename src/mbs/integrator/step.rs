@@ -251,6 +251,11 @@ impl System {
                 if let Some(implicit) = &tableau.implicit {
                     self.implicit_stage(&implicit.a[i][..i], implicit.a[i][i], h)?;
                 }
+                // Near a singular position the stage state goes onto the constraint manifold
+                // first (see `Settings::singular_pivot_ratio`).
+                if self.near_singular() {
+                    self.project_with_stored_factorization()?;
+                }
             }
             self.stage_rates(tableau, i, h);
         }

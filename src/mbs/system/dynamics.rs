@@ -89,7 +89,7 @@ impl System {
         self.evaluate_applied_forces();
         self.evaluate_rows();
         self.update_inverse_inertia();
-        let exact = refactorize && self.ensure_factorization(false);
+        let exact = (refactorize || self.near_singular()) && self.ensure_factorization(false);
         for i in 0..self.bodies.len() {
             let s = self.state.bodies.body(i);
             let w = s.angular_velocity();

@@ -22,7 +22,7 @@ use std::ops::Range;
 mod dynamics;
 pub mod parameters;
 mod projection;
-mod schur;
+pub mod schur;
 pub mod state;
 mod statics;
 
@@ -154,8 +154,18 @@ pub struct Settings {
     /// Position and velocity constraint tolerance of the projection (2-norm).
     pub projection_tolerance: f64,
     pub max_projection_iterations: usize,
-    /// Relative pivot tolerance of the rank-revealing Schur factorisation.
+    /// Relative pivot tolerance of the rank-revealing Schur factorisation (fixed when the
+    /// system is built).
     pub rank_tolerance: f64,
+    /// Near a singular position (where the constraint Jacobian loses rank, e.g. a parallel
+    /// four-bar whose cranks pass horizontal) some pivot of S falls towards zero relative to its
+    /// row's diagonal. Below this ratio (the squared sine of the angle between a constraint row
+    /// and the span of the others, in the M⁻¹ metric) a step projects every Runge-Kutta stage
+    /// state onto the constraint manifold before evaluating its dynamics, and refactorises S at
+    /// every evaluation. Off the manifold the index-1 equations follow the level sets of Φ, which
+    /// near a singular position bend sharply: unprojected stages would feed that bend, amplified by
+    /// the inverse pivot, into the accelerations.
+    pub singular_pivot_ratio: f64,
     /// Relative residual |b − S x| / |b| at which iterative refinement of the acceleration solve
     /// stops. The error it leaves in λ moves the accelerations only along the constraint
     /// normals M⁻¹Φ_qᵀ, the directions the projection corrects after the step; λ and the
@@ -178,6 +188,7 @@ impl Default for Settings {
             projection_tolerance: 1e-10,
             max_projection_iterations: 10,
             rank_tolerance: 1e-10,
+            singular_pivot_ratio: 1e-3,
             refinement_tolerance: 1e-8,
             max_refinements: 6,
             refactorization_interval: 4,
@@ -244,6 +255,8 @@ pub struct System {
     pub(crate) inv_inertia_body: Vec<Matrix3<f64>>,
     pub(crate) joints: Vec<Joint>,
     pub(crate) joint_rows: Vec<Range<usize>>,
+    /// The blocks of S that can be non-zero and where the factor stores them.
+    pub(crate) schur_blocks: Vec<schur::SchurBlock>,
     pub(crate) forces: Vec<Box<dyn ForceElement>>,
     pub(crate) slots: Vec<ElementSlots>,
     pub settings: Settings,
@@ -326,19 +339,38 @@ impl System {
             stats: SolverStats::default(),
             stages: StageStorage::new(&mechanism.initial, nx),
         };
+        let mut adjacent = Vec::new();
+        for (ja, a) in mechanism.joints.iter().enumerate() {
+            let (a1, a2) = (a.marker1.body.index(), a.marker2.body.index());
+            for (jb, b) in mechanism.joints.iter().enumerate().skip(ja) {
+                let (c1, c2) = (b.marker1.body.index(), b.marker2.body.index());
+                let shared = |x: Option<usize>, y: Option<usize>| x.is_some() && x == y;
+                let pairs = [
+                    shared(a1, c1),
+                    shared(a1, c2),
+                    shared(a2, c1),
+                    shared(a2, c2),
+                ];
+                if pairs.contains(&true) {
+                    adjacent.push((ja, jb, pairs));
+                }
+            }
+        }
+        let (factor, schur_blocks) =
+            schur::SchurFactor::new(&joint_rows, &adjacent, Settings::default().rank_tolerance);
         let state = SystemState::new(
             BodyStates::new(mechanism.initial),
             Inputs::new(mechanism.inputs),
             nx,
             nd,
-            nc,
-            Settings::default().rank_tolerance,
+            factor,
         );
         Ok(Self {
             bodies: mechanism.bodies,
             inv_inertia_body,
             joints: mechanism.joints,
             joint_rows,
+            schur_blocks,
             forces: mechanism.forces,
             slots,
             settings: Settings::default(),
@@ -425,6 +457,12 @@ impl System {
     }
     pub fn solver_stats(&self) -> SolverStats {
         self.ws.stats
+    }
+    /// The smallest pivot ratio of the last factorisation of S: 1 for mutually orthogonal
+    /// constraint rows, towards 0 near a singular position
+    /// ([`Settings::singular_pivot_ratio`]).
+    pub fn pivot_ratio(&self) -> f64 {
+        self.state.memory.schur.min_ratio()
     }
     /// Lagrange multipliers from the last dynamics evaluation.
     pub fn lambda(&self) -> &[f64] {

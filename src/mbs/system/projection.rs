@@ -72,6 +72,9 @@ impl System {
             }
             iterations += 1;
             self.update_inverse_inertia();
+            if self.near_singular() {
+                self.ensure_factorization(false);
+            }
             for (r, row) in self.ws.rows.iter().enumerate() {
                 self.ws.rhs[r] = row.phi;
             }
@@ -86,6 +89,9 @@ impl System {
         let mut residual_vel = self.velocity_residual();
         if residual_vel > tol {
             self.update_inverse_inertia();
+            if self.near_singular() {
+                self.ensure_factorization(false);
+            }
         }
         let mut passes = 0;
         while residual_vel > tol && passes <= DIRECT_PASSES {

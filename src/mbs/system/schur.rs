@@ -2,7 +2,143 @@
 //! the rank-revealing pivoted Cholesky of [`crate::mbs::dense`], and solved directly or refined
 //! with exact matrix-free products when the factorisation belongs to a nearby state.
 use super::{System, dot6};
+use crate::mbs::dense::PivotedCholesky;
+use crate::mbs::sparse::{BlockCholesky, BlockPattern};
 use nalgebra::Vector3;
+use std::sync::Arc;
+
+/// Mechanisms with at most this many constraint equations factorise S densely (one explicit
+/// inverse, solves as matrix-vector products: fastest while S is small); larger ones block-sparse.
+pub(crate) const DENSE_LIMIT: usize = 64;
+
+/// One block of S that can be non-zero: joints (a, b), a ≤ b, sharing a moving body; which of
+/// their bodies they share (1-1, 1-2, 2-1, 2-2); where entry (r, s) of the block is stored in
+/// the factor's matrix: `offset + (r − first row of a) stride_a + (s − first row of b) stride_b`.
+#[derive(Debug, Clone)]
+pub(crate) struct SchurBlock {
+    pub joints: (usize, usize),
+    pub shared: [bool; 4],
+    pub offset: usize,
+    pub stride_a: usize,
+    pub stride_b: usize,
+}
+
+/// The factorisation of S: dense for small mechanisms, block-sparse for large ones.
+#[derive(Debug)]
+pub enum SchurFactor {
+    Dense(PivotedCholesky),
+    Sparse(BlockCholesky),
+}
+
+impl Clone for SchurFactor {
+    fn clone(&self) -> Self {
+        match self {
+            Self::Dense(f) => Self::Dense(f.clone()),
+            Self::Sparse(f) => Self::Sparse(f.clone()),
+        }
+    }
+    /// Into a factor of the same kind and size this allocates nothing.
+    fn clone_from(&mut self, source: &Self) {
+        match (self, source) {
+            (Self::Dense(a), Self::Dense(b)) => a.clone_from(b),
+            (Self::Sparse(a), Self::Sparse(b)) => a.clone_from(b),
+            (this, source) => *this = source.clone(),
+        }
+    }
+}
+
+impl SchurFactor {
+    /// The factor of S for a mechanism whose joints have the rows `joint_rows`, with `adjacent`
+    /// the pairs of joints that share a moving body, and the storage place of each block.
+    pub(crate) fn new(
+        joint_rows: &[std::ops::Range<usize>],
+        adjacent: &[(usize, usize, [bool; 4])],
+        rank_tolerance: f64,
+    ) -> (Self, Vec<SchurBlock>) {
+        let nc = joint_rows.last().map_or(0, |r| r.end);
+        if nc <= DENSE_LIMIT {
+            let blocks = adjacent
+                .iter()
+                .map(|&(a, b, shared)| SchurBlock {
+                    joints: (a, b),
+                    shared,
+                    offset: joint_rows[b].start * nc + joint_rows[a].start,
+                    stride_a: 1,
+                    stride_b: nc,
+                })
+                .collect();
+            return (
+                Self::Dense(PivotedCholesky::new(nc, rank_tolerance)),
+                blocks,
+            );
+        }
+        let sizes: Vec<(usize, usize)> = joint_rows.iter().map(|r| (r.start, r.len())).collect();
+        let pairs: Vec<(usize, usize)> = adjacent.iter().map(|&(a, b, _)| (a, b)).collect();
+        let pattern = BlockPattern::new(&sizes, &pairs);
+        let blocks = adjacent
+            .iter()
+            .map(|&(a, b, shared)| {
+                let place = pattern.block_of(a, b);
+                SchurBlock {
+                    joints: (a, b),
+                    shared,
+                    offset: place.offset,
+                    stride_a: place.stride_a,
+                    stride_b: place.stride_b,
+                }
+            })
+            .collect();
+        (
+            Self::Sparse(BlockCholesky::new(Arc::new(pattern), rank_tolerance)),
+            blocks,
+        )
+    }
+
+    pub fn dim(&self) -> usize {
+        match self {
+            Self::Dense(f) => f.dim(),
+            Self::Sparse(f) => f.pattern().dim(),
+        }
+    }
+
+    /// See [`PivotedCholesky::min_ratio`].
+    pub fn min_ratio(&self) -> f64 {
+        match self {
+            Self::Dense(f) => f.min_ratio(),
+            Self::Sparse(f) => f.min_ratio(),
+        }
+    }
+
+    /// The zeroed matrix storage to assemble S in.
+    fn clear(&mut self) -> &mut [f64] {
+        match self {
+            Self::Dense(f) => {
+                let a = f.matrix_mut();
+                a.fill(0.0);
+                a
+            }
+            Self::Sparse(f) => {
+                f.clear();
+                f.values_mut()
+            }
+        }
+    }
+
+    fn factorize(&mut self) {
+        match self {
+            Self::Dense(f) => f.factorize(),
+            Self::Sparse(f) => f.factorize(),
+        }
+    }
+
+    /// Solves S x = b in place (`x` holds b).
+    pub(crate) fn solve(&mut self, x: &mut [f64]) {
+        match self {
+            Self::Dense(f) => f.solve(x),
+            Self::Sparse(f) => f.solve(x),
+        }
+    }
+}
 
 /// How a Schur solve starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -29,51 +165,41 @@ impl System {
                     b2.map_or([Vector3::zeros(); 2], |b| self.apply_inv_mass(b, &row.jac2));
             }
         }
-        let nc = self.ws.rows.len();
         let Self {
             joint_rows,
-            joints,
+            schur_blocks,
             ws,
             state,
             ..
         } = self;
-        let a = state.memory.schur.matrix_mut();
-        for (ja, ra) in joint_rows.iter().enumerate() {
-            let (a1, a2) = (
-                joints[ja].marker1.body.index(),
-                joints[ja].marker2.body.index(),
+        let factor = &mut state.memory.schur;
+        let a = factor.clear();
+        for block in schur_blocks.iter() {
+            let (ra, rb) = (
+                joint_rows[block.joints.0].clone(),
+                joint_rows[block.joints.1].clone(),
             );
-            for (jb, rb) in joint_rows.iter().enumerate().skip(ja) {
-                let (c1, c2) = (
-                    joints[jb].marker1.body.index(),
-                    joints[jb].marker2.body.index(),
-                );
-                let shared = |x: Option<usize>, y: Option<usize>| x.is_some() && x == y;
-                let pairs = [
-                    shared(a1, c1),
-                    shared(a1, c2),
-                    shared(a2, c1),
-                    shared(a2, c2),
-                ];
-                for r in ra.clone() {
-                    for s in rb.clone().filter(|&s| ja != jb || s >= r) {
-                        let (row, w1, w2) = (&ws.rows[r], &ws.w1[s], &ws.w2[s]);
-                        let mut v = 0.0;
-                        if pairs[0] {
-                            v += dot6(&row.jac1, w1);
-                        }
-                        if pairs[1] {
-                            v += dot6(&row.jac1, w2);
-                        }
-                        if pairs[2] {
-                            v += dot6(&row.jac2, w1);
-                        }
-                        if pairs[3] {
-                            v += dot6(&row.jac2, w2);
-                        }
-                        // Lower triangle only (s ≥ r within this ordering is not guaranteed).
-                        a[r.max(s) * nc + r.min(s)] = v;
+            let same = block.joints.0 == block.joints.1;
+            for r in ra.clone() {
+                for s in rb.clone().filter(|&s| !same || s >= r) {
+                    let (row, w1, w2) = (&ws.rows[r], &ws.w1[s], &ws.w2[s]);
+                    let mut v = 0.0;
+                    if block.shared[0] {
+                        v += dot6(&row.jac1, w1);
                     }
+                    if block.shared[1] {
+                        v += dot6(&row.jac1, w2);
+                    }
+                    if block.shared[2] {
+                        v += dot6(&row.jac2, w1);
+                    }
+                    if block.shared[3] {
+                        v += dot6(&row.jac2, w2);
+                    }
+                    let at = block.offset
+                        + (r - ra.start) * block.stride_a
+                        + (s - rb.start) * block.stride_b;
+                    a[at] = v;
                 }
             }
         }
@@ -109,14 +235,24 @@ impl System {
                 })
     }
 
-    /// Factorises S at the current poses when `always` or when the stored factorisation has
-    /// served `refactorization_interval` steps; returns whether the stored one is now current.
+    /// Whether the last factorisation found the mechanism near a singular position
+    /// ([`crate::mbs::system::Settings::singular_pivot_ratio`]).
+    pub(crate) fn near_singular(&self) -> bool {
+        let memory = &self.state.memory;
+        memory.factorized && memory.schur.min_ratio() < self.settings.singular_pivot_ratio
+    }
+
+    /// Factorises S at the current poses when `always`, when the stored factorisation has
+    /// served `refactorization_interval` steps or when it is near a singular position; returns
+    /// whether the stored one is now current.
     pub(crate) fn ensure_factorization(&mut self, always: bool) -> bool {
         if self.factorization_is_current() {
             return true;
         }
         let memory = &self.state.memory;
-        let due = !memory.factorized || memory.age >= self.settings.refactorization_interval;
+        let due = !memory.factorized
+            || memory.age >= self.settings.refactorization_interval
+            || self.near_singular();
         if always || due {
             self.factorize_schur();
             return true;

@@ -2,6 +2,7 @@
 //! the parameters. A step is a function of (structure, parameters, state); a copy of the state
 //! put back into the same system (or into another system of the same mechanism and parameters)
 //! makes it continue bit-identically.
+use super::schur::SchurFactor;
 use super::{MbsError, System};
 use crate::mbs::body::{BodyState, BodyStates};
 use crate::mbs::dense::PivotedCholesky;
@@ -16,7 +17,7 @@ pub type Pose = (Vector3<f64>, UnitQuaternion<f64>);
 /// step's first solve starts from.
 #[derive(Debug)]
 pub struct SolverMemory {
-    pub(crate) schur: PivotedCholesky,
+    pub(crate) schur: SchurFactor,
     /// Whether `schur` holds a factorisation (built at `poses`).
     pub(crate) factorized: bool,
     pub(crate) poses: Vec<Pose>,
@@ -40,6 +41,13 @@ impl Clone for SolverMemory {
     }
     fn clone_from(&mut self, source: &Self) {
         self.schur.clone_from(&source.schur);
+        self.copy_without_factor(source);
+    }
+}
+
+impl SolverMemory {
+    /// Everything but the factorisation (which a pending state rebuilds).
+    fn copy_without_factor(&mut self, source: &Self) {
         self.factorized = source.factorized;
         self.poses.clone_from(&source.poses);
         self.age = source.age;
@@ -99,10 +107,10 @@ impl SystemState {
         inputs: Inputs,
         continuous: usize,
         discrete: usize,
-        constraints: usize,
-        rank_tolerance: f64,
+        schur: SchurFactor,
     ) -> Self {
         let n = bodies.len();
+        let constraints = schur.dim();
         Self {
             time: 0.0,
             bodies,
@@ -110,7 +118,7 @@ impl SystemState {
             continuous: vec![0.0; continuous],
             discrete: vec![0.0; discrete],
             memory: SolverMemory {
-                schur: PivotedCholesky::new(constraints, rank_tolerance),
+                schur,
                 factorized: false,
                 poses: Vec::with_capacity(n),
                 age: 0,
@@ -283,7 +291,8 @@ impl SystemState {
             continuous,
             discrete,
             memory: SolverMemory {
-                schur: PivotedCholesky::new(nc, super::Settings::default().rank_tolerance),
+                // A placeholder of the right size: restoring rebuilds the system's own factor.
+                schur: SchurFactor::Dense(PivotedCholesky::new(nc, 0.0)),
                 factorized: false,
                 poses,
                 age: age as u32,
@@ -333,7 +342,11 @@ impl System {
         s.inputs.held_mut().copy_from_slice(state.inputs.held());
         s.continuous.copy_from_slice(&state.continuous);
         s.discrete.copy_from_slice(&state.discrete);
-        s.memory.clone_from(&state.memory);
+        if state.memory.pending {
+            s.memory.copy_without_factor(&state.memory);
+        } else {
+            s.memory.clone_from(&state.memory);
+        }
         s.violation = state.violation;
         if s.memory.pending {
             // Rebuild the factorisation at the stored poses: the same operations on the same

@@ -1,0 +1,74 @@
+//! A large mechanism on the block-sparse factorisation: the chain of 40 parallel four-bar loops
+//! of `mechanisms/four_bar_chain_40.json` (81 bodies, 121 revolute joints, 605 equations of which
+//! 120 are redundant), released from rest at 60 degrees from hanging. Its exact motion is the
+//! rigid pendulum of the common crank angle (see `bench/four_bar_chain.py`).
+use std::path::Path;
+use suspension_fmu::mbs::file::MechanismFile;
+
+const LOOPS: f64 = 40.0;
+const CRANK_LENGTH: f64 = 0.5;
+
+fn exact(theta0: f64, interval: f64, steps: usize, substeps: usize) -> Vec<f64> {
+    let l = CRANK_LENGTH;
+    let (mc, mk) = (1.0, 2.0);
+    let inertia = (LOOPS + 1.0) * (mc * l * l / 12.0 + mc * l * l / 4.0) + LOOPS * mk * l * l;
+    let gg = 9.81 * ((LOOPS + 1.0) * mc * l / 2.0 + LOOPS * mk * l);
+    let f = |y: [f64; 2]| [y[1], -gg * y[0].cos() / inertia];
+    let h = interval / substeps as f64;
+    let (mut y, mut out) = ([theta0, 0.0], vec![theta0]);
+    for _ in 0..steps {
+        for _ in 0..substeps {
+            let k1 = f(y);
+            let k2 = f([y[0] + 0.5 * h * k1[0], y[1] + 0.5 * h * k1[1]]);
+            let k3 = f([y[0] + 0.5 * h * k2[0], y[1] + 0.5 * h * k2[1]]);
+            let k4 = f([y[0] + h * k3[0], y[1] + h * k3[1]]);
+            for k in 0..2 {
+                y[k] += h / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k]);
+            }
+        }
+        out.push(y[0]);
+    }
+    out
+}
+
+#[test]
+fn chain_of_forty_loops_on_the_sparse_factorisation_follows_the_exact_motion() {
+    let file = MechanismFile::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("mechanisms/four_bar_chain_40.json"),
+    )
+    .unwrap();
+    let mut sys = file.build_system().unwrap();
+    assert_eq!(sys.bodies().len(), 81);
+    assert_eq!(sys.constraint_count(), 605);
+    let cranks: Vec<usize> = (0..=40)
+        .map(|k| sys.body_index(&format!("crank{k}")).unwrap())
+        .collect();
+    let (interval, steps) = (0.01, 200);
+    let reference = exact(-30f64.to_radians(), interval, steps, 1000);
+    let e0 = sys.kinetic_energy() + sys.potential_energy();
+    let (mut worst, mut worst_energy, mut worst_violation): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    let start = std::time::Instant::now();
+    for theta in &reference[1..] {
+        sys.advance(interval, file.solver.max_step).unwrap();
+        for &c in &cranks {
+            let r = sys.states().body(c).rotation();
+            worst = worst.max((r[(1, 0)].atan2(r[(0, 0)]) - theta).abs());
+        }
+        let e = sys.kinetic_energy() + sys.potential_energy();
+        worst_energy = worst_energy.max((e - e0).abs());
+        let (p, v) = sys.violation();
+        worst_violation = worst_violation.max(p).max(v);
+    }
+    println!(
+        "40 loops, 2 s: angle error {worst:.3e} rad, energy error {worst_energy:.3e} J, violation {worst_violation:.2e}, {:.1} us per step, smallest pivot ratio {:.2e}",
+        start.elapsed().as_secs_f64() * 1e6 / 2000.0,
+        sys.pivot_ratio()
+    );
+    // RK4 at 1 ms: 1e-9 rad is four orders below what the step could hide.
+    assert!(worst < 1e-8, "angle error {worst:e}");
+    assert!(
+        worst_energy < 1e-7 * e0.abs(),
+        "energy error {worst_energy:e}"
+    );
+    assert!(worst_violation < 1e-9, "violation {worst_violation:e}");
+}
