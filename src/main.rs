@@ -179,7 +179,9 @@ fn main() {
                 1e6 * r.in_do_step.as_secs_f64() / r.rows.saturating_sub(1).max(1) as f64
             )
         }),
-        Some(Command::Mbs { command }) => suspension_fmu::mbs::cli::execute(command),
+        Some(Command::Mbs { command }) => {
+            suspension_fmu::mbs::cli::execute(command, &suspension_fmu::vehicle::extensions())
+        }
         None => pack(std::path::Path::new("fmu"), None)
             .and_then(|fmus| run_defaults(&fmus, std::path::Path::new("results"))),
     };

@@ -73,7 +73,9 @@ fn stepping_does_not_allocate() {
 }
 
 fn mechanism(name: &str) -> suspension_fmu::mbs::System {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("mechanisms").join(name);
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("mechanisms")
+        .join(name);
     suspension_fmu::mbs::file::MechanismFile::load(&path)
         .unwrap()
         .build_system()
@@ -96,5 +98,8 @@ fn sparse_factorisation_singular_positions_and_snapshots_do_not_allocate() {
     // The cranks pass horizontal at about 0.13 s: stage projections and refactorisations.
     let mut singular = mechanism("four_bar_chain.json");
     let n = counted(|| singular.advance(0.3, 1e-3).unwrap());
-    assert_eq!(n, 0, "allocations while stepping through singular positions");
+    assert_eq!(
+        n, 0,
+        "allocations while stepping through singular positions"
+    );
 }

@@ -252,6 +252,7 @@ impl MechanismFile {
             names.push((name.to_string(), path));
             Ok(())
         };
+        check_positive("solver.max_step".to_string(), self.solver.max_step)?;
         for (i, b) in self.bodies.iter().enumerate() {
             let path = format!("bodies[{i}]");
             claim(format!("{path}.name"), &b.name)?;

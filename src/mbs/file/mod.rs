@@ -402,6 +402,37 @@ impl MechanismFile {
         })
     }
 
+    /// Sets a file-level setting by its JSON path (`solver.max_step`, `initial.assemble`,
+    /// `initial.static_equilibrium`; booleans as 0 or 1). Returns false for a path outside
+    /// `solver` and `initial` (a parameter of the system, see
+    /// [`crate::mbs::System::set_parameter_path`]); an unknown key inside them is an error.
+    pub fn set(&mut self, path: &str, value: f64) -> Result<bool, FileError> {
+        let flag = |value: f64| match value {
+            0.0 => Ok(false),
+            1.0 => Ok(true),
+            other => Err(invalid(
+                path,
+                format!("must be 0 or 1 (false or true), got {other}"),
+            )),
+        };
+        match path {
+            "solver.max_step" => {
+                build::check_positive(path.to_string(), value)?;
+                self.solver.max_step = value;
+            }
+            "initial.assemble" => self.initial.assemble = flag(value)?,
+            "initial.static_equilibrium" => self.initial.static_equilibrium = flag(value)?,
+            _ if path.starts_with("solver.") || path.starts_with("initial.") => {
+                return Err(invalid(
+                    path,
+                    "unknown setting (solver.max_step, initial.assemble, initial.static_equilibrium)",
+                ));
+            }
+            _ => return Ok(false),
+        }
+        Ok(true)
+    }
+
     /// The force entry named `name`.
     pub fn force_mut(&mut self, name: &str) -> Option<&mut ForceEntry> {
         self.forces.iter_mut().find(|f| f.name() == name)
