@@ -89,24 +89,28 @@ fn semantic_value_errors_name_the_key() {
 #[test]
 fn cli_reports_missing_file_and_writes_csv() {
     use suspension_fmu::mbs::cli::{MbsCommand, execute};
+    use suspension_fmu::mbs::file::Extensions;
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.csv");
-    let missing = MbsCommand::Run {
-        file: dir.path().join("nope.json"),
-        t_end: 0.1,
-        dt: 0.01,
-        out: out.clone(),
-    };
-    assert!(execute(missing).unwrap_err().contains("nope.json"));
-    let file =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("mechanisms/slider_crank.json");
-    execute(MbsCommand::Run {
+    let run = |file| MbsCommand::Run {
         file,
         t_end: 0.1,
-        dt: 0.01,
+        output_interval: 0.01,
+        set: Vec::new(),
+        markers: false,
+        accelerations: false,
+        energy: false,
         out: out.clone(),
-    })
-    .unwrap();
+    };
+    let none = Extensions::default();
+    assert!(
+        execute(run(dir.path().join("nope.json")), &none)
+            .unwrap_err()
+            .contains("nope.json")
+    );
+    let file =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("mechanisms/slider_crank.json");
+    execute(run(file), &none).unwrap();
     let csv = std::fs::read_to_string(&out).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
