@@ -60,9 +60,10 @@ fn chain_of_forty_loops_on_the_sparse_factorisation_follows_the_exact_motion() {
         worst_violation = worst_violation.max(p).max(v);
     }
     println!(
-        "40 loops, 2 s: angle error {worst:.3e} rad, energy error {worst_energy:.3e} J, violation {worst_violation:.2e}, {:.1} us per step, smallest pivot ratio {:.2e}",
+        "40 loops, 2 s: angle error {worst:.3e} rad, energy error {worst_energy:.3e} J, violation {worst_violation:.2e}, {:.1} us per step, smallest pivot ratio {:.2e}, {:?}",
         start.elapsed().as_secs_f64() * 1e6 / 2000.0,
-        sys.pivot_ratio()
+        sys.pivot_ratio(),
+        sys.solver_stats()
     );
     // RK4 at 1 ms: 1e-9 rad is four orders below what the step could hide.
     assert!(worst < 1e-8, "angle error {worst:e}");

@@ -400,18 +400,12 @@ impl BlockCholesky {
                 }
                 z[c] = t * self.inv_diag[k][c];
             }
-            for (a, &i) in p.col_rows[p.col_ptr[k]..p.col_ptr[k + 1]]
-                .iter()
-                .enumerate()
-            {
-                let o = p.entry_offset[p.col_ptr[k] + a];
-                let si = p.start[i];
-                for r in 0..p.size[i] {
-                    let mut t = 0.0;
-                    for q in 0..kept {
-                        t += v[o + r * m + q] * z[q];
-                    }
-                    y[si + r] -= t;
+            // The columns of dropped pivots are zero in L: whole rows of m serve.
+            let entries = p.col_ptr[k]..p.col_ptr[k + 1];
+            for (&i, &o) in p.col_rows[entries.clone()].iter().zip(&p.entry_offset[entries]) {
+                let (si, mi) = (p.start[i], p.size[i]);
+                for (yr, row) in y[si..si + mi].iter_mut().zip(v[o..o + mi * m].chunks_exact(m)) {
+                    *yr -= row.iter().zip(&z).map(|(l, z)| l * z).sum::<f64>();
                 }
             }
             y[s0..s0 + m].fill(0.0);
@@ -427,16 +421,12 @@ impl BlockCholesky {
             );
             let mut z = [0.0; MAX_BLOCK];
             z[..kept].copy_from_slice(&y[s0..s0 + kept]);
-            for (a, &i) in p.col_rows[p.col_ptr[k]..p.col_ptr[k + 1]]
-                .iter()
-                .enumerate()
-            {
-                let o = p.entry_offset[p.col_ptr[k] + a];
-                let si = p.start[i];
-                for r in 0..p.size[i] {
-                    let xr = x[si + r];
-                    for q in 0..kept {
-                        z[q] -= v[o + r * m + q] * xr;
+            let entries = p.col_ptr[k]..p.col_ptr[k + 1];
+            for (&i, &o) in p.col_rows[entries.clone()].iter().zip(&p.entry_offset[entries]) {
+                let (si, mi) = (p.start[i], p.size[i]);
+                for (&xr, row) in x[si..si + mi].iter().zip(v[o..o + mi * m].chunks_exact(m)) {
+                    for (zq, l) in z.iter_mut().zip(row) {
+                        *zq -= l * xr;
                     }
                 }
             }
