@@ -4,15 +4,14 @@
 //!    variables), checks it against the FMI 2.0 rules a schema cannot express, and generates
 //!    `$OUT_DIR/<Model>.rs`: one value-reference enum per base type and the variable table.
 //!    A bad description fails the build with the file, line and reason.
-//! 2. Compiles the host's C logger shim.
-//! 3. Writes the C header of the exported fmi2 functions with cbindgen to
+//! 2. Writes the C header of the exported fmi2 functions with cbindgen to
 //!    `$OUT_DIR/suspension_fmu.h` and `target/include/suspension_fmu.h`.
 
 #[path = "src/model_description.rs"]
 #[allow(dead_code)]
 mod model_description;
 
-use model_description::{ModelDescription, ScalarVariable, VariableType};
+use model_description::{ModelDescription, ScalarVariable, Unknown, VariableType};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -22,8 +21,8 @@ fn main() {
     let out_dir = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     println!("cargo:rerun-if-changed=modelDescription");
     println!("cargo:rerun-if-changed=src/model_description.rs");
-    println!("cargo:rerun-if-changed=src/host/logger.c");
     println!("cargo:rerun-if-changed=src/fmi/ffi.rs");
+    println!("cargo:rerun-if-changed=src/exports.rs");
 
     let mut files: Vec<PathBuf> = std::fs::read_dir(crate_dir.join("modelDescription"))
         .expect("modelDescription/ exists")
@@ -41,10 +40,6 @@ fn main() {
         std::fs::write(out_dir.join(format!("{stem}.rs")), code).expect("write generated code");
     }
 
-    cc::Build::new()
-        .file("src/host/logger.c")
-        .warnings(true)
-        .compile("sfmu_host_logger");
     write_header(&crate_dir, &out_dir);
 }
 
@@ -70,6 +65,13 @@ fn generate(file: &Path) -> Result<String, String> {
         return Err(format!(
             "modelName and modelIdentifier must both be the file name \"{stem}\""
         ));
+    }
+    if !cs.can_not_use_memory_management_functions {
+        return Err(
+            "canNotUseMemoryManagementFunctions must be \"true\": the library never calls \
+             allocateMemory/freeMemory and fmi2Instantiate accepts NULL for them"
+                .to_string(),
+        );
     }
     if md.has_model_exchange {
         return Err("this library exports Co-Simulation only; remove <ModelExchange>".to_string());
@@ -133,13 +135,39 @@ fn generate(file: &Path) -> Result<String, String> {
     writeln!(
         w,
         "pub static INFO: crate::fmi::ModelInfo = crate::fmi::ModelInfo {{ model_name: MODEL_NAME, model_identifier: {:?}, \
-         guid: GUID, xml: include_str!({:?}), variables: &VARIABLES, index_of: variable_index, log_categories: &[{}] }};",
+         guid: GUID, xml: include_str!({:?}), variables: &VARIABLES, index_of: variable_index, log_categories: &[{}], \
+         outputs: {}, initial_unknowns: {} }};",
         cs.model_identifier,
         file.display().to_string(),
-        categories.join(", ")
+        categories.join(", "),
+        real_unknowns(&md, &md.outputs),
+        real_unknowns(&md, &md.initial_unknowns),
     )
     .ok();
     Ok(code)
+}
+
+/// The Real unknowns of a ModelStructure section with their Real dependencies, by value
+/// reference (the indices were checked to be in range), as a Rust slice of `UnknownInfo`.
+fn real_unknowns(md: &ModelDescription, unknowns: &[Unknown]) -> String {
+    let real = |index: usize| {
+        let v = &md.variables[index - 1];
+        (v.variable_type == VariableType::Real).then_some(v.value_reference)
+    };
+    let items: Vec<String> = unknowns
+        .iter()
+        .filter_map(|u| {
+            let vr = real(u.index)?;
+            let dependencies = u.dependencies.as_ref().map_or("None".to_string(), |d| {
+                let vrs: Vec<String> = d.iter().filter_map(|&i| real(i)).map(|r| r.to_string()).collect();
+                format!("Some(&[{}])", vrs.join(", "))
+            });
+            Some(format!(
+                "crate::fmi::model::UnknownInfo {{ value_reference: {vr}, dependencies: {dependencies} }}"
+            ))
+        })
+        .collect();
+    format!("&[{}]", items.join(", "))
 }
 
 /// `rattle_velocity` -> `RattleVelocity`; other characters separate words.
@@ -206,6 +234,19 @@ fn write_enum(
         names.push(name);
     }
     writeln!(w, "}}").ok();
+    if !vars.is_empty() {
+        writeln!(w, "impl {type_name} {{").ok();
+        writeln!(w, "    /// This variable's value reference.").ok();
+        writeln!(
+            w,
+            "    pub fn value_reference(self) -> u32 {{\n        match self {{"
+        )
+        .ok();
+        for (v, name) in vars.iter().zip(&names) {
+            writeln!(w, "            Self::{name} => {},", v.value_reference).ok();
+        }
+        writeln!(w, "        }}\n    }}\n}}").ok();
+    }
     writeln!(w, "impl crate::fmi::ValueReference for {type_name} {{").ok();
     writeln!(w, "    fn from_vr(vr: u32) -> Option<Self> {{").ok();
     if vars.is_empty() {
@@ -321,8 +362,9 @@ fn write_header(crate_dir: &Path, out_dir: &Path) {
         include_guard: Some("SUSPENSION_FMU_H".to_string()),
         header: Some(
             "/* The FMI 2.0 Co-Simulation functions exported by every suspension-fmu FMU.\n * \
-             Generated by cbindgen from src/fmi/ffi.rs. Plain C types stand for the standard's\n * \
-             typedefs, so including this after fmi2Functions.h checks every signature. */"
+             Generated by cbindgen from src/fmi/ffi.rs and src/exports.rs. Plain C types stand\n * \
+             for the standard's typedefs, so including this after fmi2Functions.h checks every\n * \
+             signature. */"
                 .to_string(),
         ),
         includes: vec!["fmi2FunctionTypes.h".to_string()],

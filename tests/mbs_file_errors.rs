@@ -88,8 +88,7 @@ fn semantic_value_errors_name_the_key() {
 
 #[test]
 fn cli_reports_missing_file_and_writes_csv() {
-    use suspension_fmu::mbs::cli::{MbsCommand, execute};
-    use suspension_fmu::mbs::file::Extensions;
+    use suspension_fmu_host::mbs_cli::{MbsCommand, execute};
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.csv");
     let run = |file| MbsCommand::Run {
@@ -102,15 +101,14 @@ fn cli_reports_missing_file_and_writes_csv() {
         energy: false,
         out: out.clone(),
     };
-    let none = Extensions::default();
     assert!(
-        execute(run(dir.path().join("nope.json")), &none)
+        execute(run(dir.path().join("nope.json")))
             .unwrap_err()
             .contains("nope.json")
     );
     let file =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("mechanisms/slider_crank.json");
-    execute(run(file), &none).unwrap();
+    execute(run(file)).unwrap();
     let csv = std::fs::read_to_string(&out).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();

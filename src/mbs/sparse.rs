@@ -402,9 +402,15 @@ impl BlockCholesky {
             }
             // The columns of dropped pivots are zero in L: whole rows of m serve.
             let entries = p.col_ptr[k]..p.col_ptr[k + 1];
-            for (&i, &o) in p.col_rows[entries.clone()].iter().zip(&p.entry_offset[entries]) {
+            for (&i, &o) in p.col_rows[entries.clone()]
+                .iter()
+                .zip(&p.entry_offset[entries])
+            {
                 let (si, mi) = (p.start[i], p.size[i]);
-                for (yr, row) in y[si..si + mi].iter_mut().zip(v[o..o + mi * m].chunks_exact(m)) {
+                for (yr, row) in y[si..si + mi]
+                    .iter_mut()
+                    .zip(v[o..o + mi * m].chunks_exact(m))
+                {
                     *yr -= row.iter().zip(&z).map(|(l, z)| l * z).sum::<f64>();
                 }
             }
@@ -422,7 +428,10 @@ impl BlockCholesky {
             let mut z = [0.0; MAX_BLOCK];
             z[..kept].copy_from_slice(&y[s0..s0 + kept]);
             let entries = p.col_ptr[k]..p.col_ptr[k + 1];
-            for (&i, &o) in p.col_rows[entries.clone()].iter().zip(&p.entry_offset[entries]) {
+            for (&i, &o) in p.col_rows[entries.clone()]
+                .iter()
+                .zip(&p.entry_offset[entries])
+            {
                 let (si, mi) = (p.start[i], p.size[i]);
                 for (&xr, row) in x[si..si + mi].iter().zip(v[o..o + mi * m].chunks_exact(m)) {
                     for (zq, l) in z.iter_mut().zip(row) {

@@ -5,7 +5,7 @@ use std::process::Command;
 
 fn mbs_run(args: &[&str]) -> (bool, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_suspension-fmu"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join(".."))
         .arg("mbs")
         .arg("run")
         .args(args)
@@ -42,7 +42,7 @@ fn zero_or_negative_max_step_is_refused_naming_the_key() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("zero.json");
     let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("mechanisms/four_bar_chain.json"),
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../mechanisms/four_bar_chain.json"),
     )
     .unwrap()
     .replace("\"max_step\": 0.001", "\"max_step\": 0");

@@ -1,9 +1,9 @@
 //! `suspension-fmu mbs ...`: simulate a mechanism file and write a CSV.
-use crate::mbs::body::rxyz_angles;
-use crate::mbs::file::{Extensions, MechanismFile};
-use crate::mbs::system::System;
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
+use suspension_fmu::mbs::body::rxyz_angles;
+use suspension_fmu::mbs::file::MechanismFile;
+use suspension_fmu::mbs::system::System;
 
 /// Subcommands of `suspension-fmu mbs`.
 #[derive(Debug, clap::Subcommand)]
@@ -73,9 +73,9 @@ fn output_times(t_end: f64, interval: f64) -> Vec<f64> {
     times
 }
 
-/// Runs one `mbs` subcommand; element and signal types beyond the engine's come from
-/// `extensions` (the vehicle layer's).
-pub fn execute(command: MbsCommand, extensions: &Extensions) -> Result<(), String> {
+/// Runs one `mbs` subcommand; mechanism files may use the vehicle layer's element and signal
+/// types (tyre, CVSA damper, ...).
+pub fn execute(command: MbsCommand) -> Result<(), String> {
     match command {
         MbsCommand::Run {
             file,
@@ -113,7 +113,7 @@ pub fn execute(command: MbsCommand, extensions: &Extensions) -> Result<(), Strin
                 }
             }
             let model = mechanism
-                .build_model_with(extensions)
+                .build_model_with(&suspension_fmu::vehicle::extensions())
                 .map_err(|e| at(e.to_string()))?;
             let mut system = System::new(model).map_err(|e| at(e.to_string()))?;
             for (text, path, value) in parameters {
@@ -219,7 +219,7 @@ fn record(system: &System, columns: Columns, row: &mut Vec<f64>) {
     row.push(system.time());
     for (i, s) in system.states().as_slice().iter().enumerate() {
         let angles = rxyz_angles(s.rotation());
-        let rates = crate::mbs::body::rxyz_rates(&angles, &s.angular_velocity());
+        let rates = suspension_fmu::mbs::body::rxyz_rates(&angles, &s.angular_velocity());
         for v in [
             s.position(),
             angles,
