@@ -41,6 +41,14 @@
 //! mass-weighted minimum-norm Newton corrections and the velocities onto Φ_q v = ν, which keeps both
 //! violations below the projection tolerance (1e-10 by default).
 //!
+//! Mechanisms with more than 64 constraint equations factorise S block-sparse
+//! ([`sparse`]: one block per joint, a minimum-degree elimination order fixed when the system is
+//! built, rank-revealing per row), so the cost per step grows linearly with the bodies of a chain
+//! or a vehicle. Near a singular position (a pivot of S tends to zero relative to its row,
+//! [`system::Settings::singular_pivot_ratio`]) every stage state is projected onto the
+//! constraint manifold before its dynamics are evaluated: off the manifold the index-1 equations
+//! follow the sharply bent level sets of Φ there, and the inverse pivot would amplify that bend.
+//!
 //! One factorisation serves several steps ([`system::Settings::refactorization_interval`], 4 by
 //! default): every solve away from the poses it was built at is refined with exact matrix-free
 //! products Φ_q M⁻¹ Φ_qᵀ x to a relative residual of 1e-8. The factorisation's poses and age are

@@ -22,7 +22,7 @@ use std::ops::Range;
 mod dynamics;
 pub mod parameters;
 mod projection;
-pub mod schur;
+mod schur;
 pub mod state;
 mod statics;
 

@@ -25,7 +25,7 @@ pub(crate) struct SchurBlock {
 
 /// The factorisation of S: dense for small mechanisms, block-sparse for large ones.
 #[derive(Debug)]
-pub enum SchurFactor {
+pub(crate) enum SchurFactor {
     Dense(PivotedCholesky),
     Sparse(BlockCholesky),
 }
@@ -57,9 +57,20 @@ impl SchurFactor {
     ) -> (Self, Vec<SchurBlock>) {
         let nc = joint_rows.last().map_or(0, |r| r.end);
         if nc <= DENSE_LIMIT {
-            let blocks = adjacent
-                .iter()
-                .map(|&(a, b, shared)| SchurBlock {
+            // Every pair of joints, the ones without a shared body too: writing their zeros
+            // costs less than clearing the whole matrix before each assembly.
+            let nj = joint_rows.len();
+            let all = (0..nj)
+                .flat_map(|a| (a..nj).map(move |b| (a, b)))
+                .map(|(a, b)| {
+                    let shared = adjacent
+                        .iter()
+                        .find(|p| (p.0, p.1) == (a, b))
+                        .map_or([false; 4], |p| p.2);
+                    (a, b, shared)
+                });
+            let blocks = all
+                .map(|(a, b, shared)| SchurBlock {
                     joints: (a, b),
                     shared,
                     offset: joint_rows[b].start * nc + joint_rows[a].start,
@@ -109,14 +120,11 @@ impl SchurFactor {
         }
     }
 
-    /// The zeroed matrix storage to assemble S in.
+    /// The matrix storage to assemble S in: the dense one is overwritten whole (its blocks
+    /// list every pair of joints), the sparse one zeroed (its fill is accumulated).
     fn clear(&mut self) -> &mut [f64] {
         match self {
-            Self::Dense(f) => {
-                let a = f.matrix_mut();
-                a.fill(0.0);
-                a
-            }
+            Self::Dense(f) => f.matrix_mut(),
             Self::Sparse(f) => {
                 f.clear();
                 f.values_mut()
