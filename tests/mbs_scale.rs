@@ -5,31 +5,7 @@
 use std::path::Path;
 use suspension_fmu::mbs::file::MechanismFile;
 
-const LOOPS: f64 = 40.0;
-const CRANK_LENGTH: f64 = 0.5;
-
-fn exact(theta0: f64, interval: f64, steps: usize, substeps: usize) -> Vec<f64> {
-    let l = CRANK_LENGTH;
-    let (mc, mk) = (1.0, 2.0);
-    let inertia = (LOOPS + 1.0) * (mc * l * l / 12.0 + mc * l * l / 4.0) + LOOPS * mk * l * l;
-    let gg = 9.81 * ((LOOPS + 1.0) * mc * l / 2.0 + LOOPS * mk * l);
-    let f = |y: [f64; 2]| [y[1], -gg * y[0].cos() / inertia];
-    let h = interval / substeps as f64;
-    let (mut y, mut out) = ([theta0, 0.0], vec![theta0]);
-    for _ in 0..steps {
-        for _ in 0..substeps {
-            let k1 = f(y);
-            let k2 = f([y[0] + 0.5 * h * k1[0], y[1] + 0.5 * h * k1[1]]);
-            let k3 = f([y[0] + 0.5 * h * k2[0], y[1] + 0.5 * h * k2[1]]);
-            let k4 = f([y[0] + h * k3[0], y[1] + h * k3[1]]);
-            for k in 0..2 {
-                y[k] += h / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k]);
-            }
-        }
-        out.push(y[0]);
-    }
-    out
-}
+mod four_bar;
 
 #[test]
 fn chain_of_forty_loops_on_the_sparse_factorisation_follows_the_exact_motion() {
@@ -44,7 +20,7 @@ fn chain_of_forty_loops_on_the_sparse_factorisation_follows_the_exact_motion() {
         .map(|k| sys.body_index(&format!("crank{k}")).unwrap())
         .collect();
     let (interval, steps) = (0.01, 200);
-    let reference = exact(-30f64.to_radians(), interval, steps, 1000);
+    let reference = four_bar::crank_angle(40, [-30f64.to_radians(), 0.0], interval, steps, 1000);
     let e0 = sys.kinetic_energy() + sys.potential_energy();
     let (mut worst, mut worst_energy, mut worst_violation): (f64, f64, f64) = (0.0, 0.0, 0.0);
     let start = std::time::Instant::now();

@@ -147,17 +147,7 @@ fn run_defaults(fmus: &[PathBuf], out_dir: &std::path::Path) -> Result<(), Strin
 }
 
 fn parse_start_value(text: &str) -> Result<(String, f64), String> {
-    let (name, value) = text
-        .split_once('=')
-        .ok_or_else(|| format!("--set {text}: expected name=value"))?;
-    let value = match value.trim() {
-        "true" => 1.0,
-        "false" => 0.0,
-        v => v
-            .parse()
-            .map_err(|_| format!("--set {text}: \"{v}\" is not a number"))?,
-    };
-    Ok((name.trim().to_string(), value))
+    suspension_fmu_host::mbs_cli::assignment(text)
 }
 
 fn main() {

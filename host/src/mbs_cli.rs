@@ -50,8 +50,8 @@ struct Columns {
     energy: bool,
 }
 
-/// Parses `PATH=VALUE` (`true`/`false` stand for 1 and 0).
-fn assignment(text: &str) -> Result<(String, f64), String> {
+/// Parses `PATH=VALUE` of a `--set` (`true`/`false` stand for 1 and 0).
+pub fn assignment(text: &str) -> Result<(String, f64), String> {
     let (path, value) = text
         .split_once('=')
         .ok_or_else(|| format!("--set {text}: expected PATH=VALUE"))?;

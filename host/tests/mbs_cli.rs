@@ -28,6 +28,18 @@ fn csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     (header, rows)
 }
 
+/// Runs `mbs run ARGS --out <temporary CSV>`, which must succeed: (header, rows, stdout).
+fn run_to_csv(args: &[&str]) -> (Vec<String>, Vec<Vec<f64>>, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.csv");
+    let mut all = args.to_vec();
+    all.extend(["--out", out.to_str().unwrap()]);
+    let (ok, stdout, err) = mbs_run(&all);
+    assert!(ok, "{err}");
+    let (header, rows) = csv(&out);
+    (header, rows, stdout)
+}
+
 #[test]
 fn zero_or_negative_max_step_is_refused_naming_the_key() {
     for value in ["0", "-1e-3"] {
@@ -54,19 +66,13 @@ fn zero_or_negative_max_step_is_refused_naming_the_key() {
 
 #[test]
 fn run_ends_exactly_at_t_end_with_a_shorter_last_interval() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("p.csv");
-    let (ok, stdout, err) = mbs_run(&[
+    let (_, rows, stdout) = run_to_csv(&[
         "mechanisms/pendulum.json",
         "--t-end",
         "0.03",
         "--output-interval",
         "0.007",
-        "--out",
-        out.to_str().unwrap(),
     ]);
-    assert!(ok, "{err}");
-    let (_, rows) = csv(&out);
     let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
     assert_eq!(times.len(), 6);
     assert!(
@@ -85,9 +91,7 @@ fn set_reaches_parameters_and_refuses_unknown_paths() {
     let (ok, _, err) = mbs_run(&["mechanisms/pendulum.json", "--set", "solver.step=1"]);
     assert!(!ok && err.contains("solver.step"), "{err}");
     // The mass set from the command line shows in the potential energy m g y at the start.
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("p.csv");
-    let (ok, _, err) = mbs_run(&[
+    let (header, rows, _) = run_to_csv(&[
         "mechanisms/pendulum.json",
         "--set",
         "bob.mass=3",
@@ -96,11 +100,7 @@ fn set_reaches_parameters_and_refuses_unknown_paths() {
         "--t-end",
         "0",
         "--energy",
-        "--out",
-        out.to_str().unwrap(),
     ]);
-    assert!(ok, "{err}");
-    let (header, rows) = csv(&out);
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     let y = rows[0][col("bob.y")];
     let potential = rows[0][col("energy_potential")];
@@ -113,9 +113,7 @@ fn set_reaches_parameters_and_refuses_unknown_paths() {
 
 #[test]
 fn optional_columns_give_marker_points_accelerations_and_energy() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("p.csv");
-    let (ok, _, err) = mbs_run(&[
+    let (header, rows, _) = run_to_csv(&[
         "mechanisms/pendulum.json",
         "--t-end",
         "1",
@@ -124,11 +122,7 @@ fn optional_columns_give_marker_points_accelerations_and_energy() {
         "--markers",
         "--accelerations",
         "--energy",
-        "--out",
-        out.to_str().unwrap(),
     ]);
-    assert!(ok, "{err}");
-    let (header, rows) = csv(&out);
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     let e0 = rows[0][col("energy_total")];
     for r in &rows {

@@ -23,8 +23,8 @@ import numpy as np
 import exudyn as exu
 import exudyn.itemInterface as ei
 
-#: Exudyn's own default Newton tolerances (relative, absolute), as the speed runs use them.
-EXUDYN_DEFAULT_NEWTON = (1e-8, 1e-10)
+from .runner import EXUDYN_DEFAULT_NEWTON, solver_settings
+
 
 
 def _point(spec: dict, p) -> np.ndarray:
@@ -86,23 +86,11 @@ def build(spec: dict):
     return mbs, nodes, sc
 
 
-def settings(t_end: float, h: float, out_dt: float, newton=EXUDYN_DEFAULT_NEWTON,
-             rho: float = 0.9, sparse: bool = True):
-    ss = exu.SimulationSettings()
-    ss.timeIntegration.endTime = t_end
-    ss.timeIntegration.numberOfSteps = int(round(t_end / h))
-    ss.timeIntegration.verboseMode = 0
-    ss.timeIntegration.generalizedAlpha.spectralRadius = rho
-    ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = True
-    ss.timeIntegration.newton.relativeTolerance, ss.timeIntegration.newton.absoluteTolerance = newton
-    ss.timeIntegration.newton.maxIterations = 25
-    ss.timeIntegration.adaptiveStep = False
-    ss.linearSolverType = exu.LinearSolverType.EigenSparse if sparse else exu.LinearSolverType.EXUdense
-    ss.solutionSettings.writeSolutionToFile = False
-    ss.solutionSettings.sensorsWritePeriod = out_dt
-    ss.solutionSettings.writeInitialValues = True
-    ss.displayStatistics = False
-    ss.displayComputationTime = False
+def settings(t_end: float, h: float, out_dt: float, newton=EXUDYN_DEFAULT_NEWTON):
+    """The reference's generalised-alpha settings (``runner.solver_settings``), with the sparse
+    linear solver."""
+    ss = solver_settings(t_end, h, out_dt, newton=newton)
+    ss.linearSolverType = exu.LinearSolverType.EigenSparse
     return ss
 
 

@@ -386,12 +386,7 @@ impl BlockCholesky {
         y.copy_from_slice(x);
         // Forward: L z = P b, z stored in pivot order in y's block slots.
         for k in 0..p.size.len() {
-            let (m, s0, d0, kept) = (
-                p.size[k],
-                p.start[k],
-                p.diag_offset[k],
-                self.kept[k] as usize,
-            );
+            let (m, s0, d0, kept) = block(p, &self.kept, k);
             let mut z = [0.0; MAX_BLOCK];
             for c in 0..kept {
                 let mut t = y[s0 + self.perm[k][c] as usize];
@@ -419,12 +414,7 @@ impl BlockCholesky {
         }
         // Backward: Lᵀ (P x) = z; x in original row order.
         for k in (0..p.size.len()).rev() {
-            let (m, s0, d0, kept) = (
-                p.size[k],
-                p.start[k],
-                p.diag_offset[k],
-                self.kept[k] as usize,
-            );
+            let (m, s0, d0, kept) = block(p, &self.kept, k);
             let mut z = [0.0; MAX_BLOCK];
             z[..kept].copy_from_slice(&y[s0..s0 + kept]);
             let entries = p.col_ptr[k]..p.col_ptr[k + 1];
@@ -454,6 +444,11 @@ impl BlockCholesky {
             }
         }
     }
+}
+
+/// Size, first row, diagonal offset and kept pivots of block k.
+fn block(p: &BlockPattern, kept: &[u8], k: usize) -> (usize, usize, usize, usize) {
+    (p.size[k], p.start[k], p.diag_offset[k], kept[k] as usize)
 }
 
 /// Swaps rows/columns c and b (c < b) of the symmetric m × m block at `d0` (lower triangle).
