@@ -144,8 +144,15 @@ impl FourPosterRoad {
 
     /// (z, z', z'') of the posts FL, FR, RL, RR at `t` [s] after the start of the run.
     pub fn eval(&self, t: f64) -> [[f64; 3]; 4] {
+        self.eval_over(t, 0.0)
+    }
+
+    /// (z, z', z'') of the posts at the start `t` of a step of length `step`: where z'' jumps
+    /// (the white noise's nodes), the value that holds over the step, whatever the rounding
+    /// of `t` (hosts count time in different ways).
+    pub fn eval_over(&self, t: f64, step: f64) -> [[f64; 3]; 4] {
         match self {
-            Self::WhiteNoise(road) => road.eval(t),
+            Self::WhiteNoise(road) => road.eval_over(t, step),
             Self::Iso(tracks) => [
                 tracks.left.eval(t),
                 tracks.right.eval(t),

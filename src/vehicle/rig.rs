@@ -167,7 +167,7 @@ impl Rig {
         let since_start = time - self.state.start_time;
         for k in 0..4 {
             let [z, dz, ddz] = match &self.road {
-                RoadSource::Generator(road) => road.eval(since_start)[k],
+                RoadSource::Generator(road) => road.eval_over(since_start, step)[k],
                 RoadSource::Inputs => {
                     let (z, dz) = (inputs.z_road[k], inputs.dz_road[k]);
                     [z, dz, self.state.history[k].curvature(time, dz)]

@@ -238,9 +238,22 @@ impl WhiteNoiseRoad {
 
     /// (z, z', z'') of each wheel at `t` [s] from the start of the run.
     pub fn eval(&self, t: f64) -> [[f64; 3]; 4] {
+        self.eval_in(t, t)
+    }
+
+    /// (z, z', z'') at the start `t` of a step of length `step`, on the noise interval that
+    /// holds the step's midpoint. z'' jumps at the nodes; where a step starts on a node, a
+    /// time one rounding error early or late must not pick the other interval's z''.
+    pub fn eval_over(&self, t: f64, step: f64) -> [[f64; 3]; 4] {
+        self.eval_in(t, t + 0.5 * step)
+    }
+
+    /// (z, z', z'') at `t` on the interval that holds `t_interval` (the solution of an
+    /// interval is analytic, so it extends a little beyond its nodes).
+    fn eval_in(&self, t: f64, t_interval: f64) -> [[f64; 3]; 4] {
         let last = self.nodes.len() - 1;
         let t = t.max(0.0);
-        let k = ((t / self.interval).floor() as usize).min(last);
+        let k = ((t_interval.max(0.0) / self.interval).floor() as usize).min(last);
         let tau = t - k as f64 * self.interval;
         let wheels = &self.nodes[k];
         std::array::from_fn(|j| self.filter.eval(&wheels[j], tau))

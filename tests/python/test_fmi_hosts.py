@@ -164,6 +164,15 @@ def test_fmpy_applies_inputs_before_dostep(fmu_path: Path, _fmpy_reference_cache
         np.testing.assert_array_equal(ref[name][1:], u[:-1], err_msg=f"{name}: fmpy input timing")
 
 
+# Relative agreement with fmpy.  libcosim counts time in integer nanoseconds, so its
+# communication points equal fmpy's to an ulp.  ecos adds the step to its clock, which
+# drifts from k h by 1e-13 s over 2000 steps; the road hold's curvature estimate (from the
+# sampled rates and their times) then differs at 1e-13, and DoubleWishbone's end-stop
+# impact at 1.46 s under the 3 x nominal test inputs (tyre 82 kN, damper -69 kN) amplifies
+# that to 3e-9 of the peak force.
+HOST_RTOL = {"libcosim": 1e-9, "ecos": 1e-8}
+
+
 @pytest.mark.parametrize("host", ["libcosim", "ecos"])
 def test_host_matches_fmpy(fmu_path: Path, host: str, _fmpy_reference_cache):
     step, n, inputs, params, outputs, ref = _reference(fmu_path, _fmpy_reference_cache)
@@ -178,7 +187,9 @@ def test_host_matches_fmpy(fmu_path: Path, host: str, _fmpy_reference_cache):
         # nominal (1 if none).  Outputs that are pure round-off (e.g. a constraint
         # residual of 1e-11) differ between hosts at 1e-15 because fmpy's step sizes
         # (t_{k+1} - t_k in floating point) differ from libcosim's/ecos' by ulps.
+        # A residual of round-off size (the car's 1e-11 m, nominal 1e-10) also differs at
+        # 1e-15 whatever its nominal: hence the absolute floor of 1e-14 (SI units).
         nominal = abs(float(mv[name].nominal)) if mv[name].nominal is not None else 1.0
         scale = max(float(np.max(np.abs(r))), nominal)
-        np.testing.assert_allclose(h, r, rtol=1e-9, atol=1e-9 * scale,
+        np.testing.assert_allclose(h, r, rtol=HOST_RTOL[host], atol=HOST_RTOL[host] * scale + 1e-14,
                                    err_msg=f"{host} vs fmpy, output {name} (row k = after doStep k)")

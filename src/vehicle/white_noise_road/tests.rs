@@ -171,3 +171,28 @@ fn impossible_specifications_are_refused() {
     };
     assert!(WhiteNoiseRoad::generate(&no_speed).is_err());
 }
+
+#[test]
+fn a_step_that_starts_on_a_node_holds_the_same_curvature_whatever_the_rounding_of_its_start() {
+    let road = WhiteNoiseRoad::generate(&paper_road(4)).unwrap();
+    let (step, node): (f64, f64) = (1e-3, 44e-3);
+    // Hosts reach the node 0.044 s one rounding error early or late.
+    let (early, late): (f64, f64) = (node - 7e-18, node + 7e-18);
+    assert!(early < node && late > node && (node / 1e-3).floor() != (early / 1e-3).floor());
+    let reference = road.eval(node);
+    for t in [early, node, late] {
+        let held = road.eval_over(t, step);
+        for (wheel, (h, r)) in held.iter().zip(&reference).enumerate() {
+            assert!(
+                (h[2] - r[2]).abs() < 1e-9 * r[2].abs().max(1.0),
+                "wheel {wheel} at {t:e}: z'' {} vs {}",
+                h[2],
+                r[2]
+            );
+            assert!((h[0] - r[0]).abs() < 1e-15 && (h[1] - r[1]).abs() < 1e-12);
+        }
+    }
+    // The plain evaluation one rounding error early is on the interval before, whose z'' differs.
+    let before = road.eval(early);
+    assert!((0..4).any(|j| (before[j][2] - reference[j][2]).abs() > 1.0));
+}
