@@ -102,6 +102,22 @@ pub fn extract(archive: &Path, into: &Path) -> Result<(), HostError> {
     Ok(())
 }
 
+/// The bytes of one entry of a zip archive (e.g. an FMU's `modelDescription.xml`), without
+/// extracting the others.
+pub fn read_entry(archive: &Path, name: &str) -> Result<Vec<u8>, HostError> {
+    let file = std::fs::File::open(archive)
+        .map_err(HostError::io(format!("open {}", archive.display())))?;
+    let mut zip = zip::ZipArchive::new(std::io::BufReader::new(file))
+        .map_err(|e| HostError::Archive(format!("{}: {e}", archive.display())))?;
+    let mut entry = zip
+        .by_name(name)
+        .map_err(|e| HostError::Archive(format!("{}: {name}: {e}", archive.display())))?;
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(&mut entry, &mut bytes)
+        .map_err(HostError::io(format!("{}: read {name}", archive.display())))?;
+    Ok(bytes)
+}
+
 #[cfg(test)]
 mod tests {
     use super::safe_relative_path;

@@ -212,16 +212,22 @@ impl Instance {
     /// fmi2GetReal; values the FMU did not write stay NaN.
     pub fn get_real(&self, vrs: &[u32]) -> (Status, Vec<f64>) {
         let mut values = vec![f64::NAN; vrs.len()];
+        (self.get_real_into(vrs, &mut values), values)
+    }
+
+    /// fmi2GetReal into the caller's buffer (no allocation). Panics if the slices differ in
+    /// length (a bug of the caller, not the FMU).
+    pub fn get_real_into(&self, vrs: &[u32], values: &mut [f64]) -> Status {
+        assert_eq!(vrs.len(), values.len(), "get_real: one value per reference");
         // SAFETY: the component is live; both arrays have vrs.len() elements.
-        let status = unsafe {
+        Status::from_raw(unsafe {
             (self.api().get_real)(
                 self.component,
                 array_ptr(vrs),
                 vrs.len(),
                 values.as_mut_ptr(),
             )
-        };
-        (Status::from_raw(status), values)
+        })
     }
 
     pub fn get_integer(&self, vrs: &[u32]) -> (Status, Vec<i32>) {

@@ -13,9 +13,11 @@
 //! - [`uri`]: `file://` URIs for `fmuResourceLocation`.
 //! - [`pack`]: writes `fmu/<Model>.fmu` for every model of the library.
 //! - [`mbs_cli`]: the `suspension-fmu mbs` subcommands.
+//! - [`cosim`]: SSP 1.0 packages and a co-simulation master (Jacobi, Gauss-Seidel) for
+//!   systems of FMUs.
 //!
-//! The host modules are not specific to the models of this project; [`pack`] and [`mbs_cli`]
-//! are. `unsafe` is denied except in the modules that call through C function pointers or
+//! The host modules are not specific to the models of this project; [`pack`], [`mbs_cli`] and
+//! [`cosim::project`] are. `unsafe` is denied except in the modules that call through C function pointers or
 //! are called by the FMU: [`api`], [`callbacks`], [`fmu`] and [`instance`].
 #![deny(unsafe_code)]
 
@@ -24,6 +26,7 @@ pub mod api;
 pub mod archive;
 #[allow(unsafe_code)]
 pub mod callbacks;
+pub mod cosim;
 mod error;
 #[allow(unsafe_code)]
 pub mod fmu;

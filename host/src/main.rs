@@ -3,7 +3,10 @@
 //! - `suspension-fmu` (no arguments): the main job on embedded defaults: packs every FMU into
 //!   `fmu/` and runs each one through the Rust FMI host with its default experiment and
 //!   start values, writing `results/<Model>.csv`.
-//! - `suspension-fmu pack`: writes `fmu/<Model>.fmu` for every model.
+//! - `suspension-fmu pack`: writes `fmu/<Model>.fmu` for every model and `fmu/<System>.ssp`
+//!   for every system of `systems/` whose models the library has.
+//! - `suspension-fmu cosim <file.ssp>`: runs an SSP system with the co-simulation master.
+//! - `suspension-fmu ssp <system.json>`: packs a system description into an SSP file.
 //! - `suspension-fmu mbs run <file>`: simulates a mechanism file.
 #![deny(unsafe_code)]
 
@@ -53,6 +56,11 @@ enum Command {
         #[arg(long, default_value = "out.csv")]
         out: PathBuf,
     },
+    /// Run an SSP 1.0 system of FMUs with the co-simulation master (fixed step, Jacobi or
+    /// Gauss-Seidel) and write the recorded variables as CSV.
+    Cosim(suspension_fmu_host::cosim::cli::CosimArgs),
+    /// Pack a system description (JSON) and the FMUs it names into an SSP 1.0 file.
+    Ssp(suspension_fmu_host::cosim::cli::SspArgs),
     /// Multibody engine: simulate mechanism files.
     Mbs {
         #[command(subcommand)]
@@ -69,6 +77,7 @@ fn pack(out: &std::path::Path, library_path: Option<PathBuf>) -> Result<Vec<Path
     for path in &written {
         println!("wrote {}", path.display());
     }
+    suspension_fmu_host::cosim::cli::pack_project_systems(out)?;
     Ok(written)
 }
 
@@ -181,6 +190,8 @@ fn main() {
                 1e6 * r.in_do_step.as_secs_f64() / r.rows.saturating_sub(1).max(1) as f64
             )
         }),
+        Some(Command::Cosim(args)) => suspension_fmu_host::cosim::cli::cosim(args),
+        Some(Command::Ssp(args)) => suspension_fmu_host::cosim::cli::ssp(args),
         Some(Command::Mbs { command }) => suspension_fmu_host::mbs_cli::execute(command),
         None => pack(std::path::Path::new("fmu"), None)
             .and_then(|fmus| run_defaults(&fmus, std::path::Path::new("results"))),
