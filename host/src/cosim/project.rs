@@ -137,6 +137,24 @@ pub fn model_description(fmu: &Path) -> Result<ModelDescription, String> {
 }
 
 impl Description {
+    /// Where a component's FMU is stored in the package: `resources/<Model>.fmu`, or
+    /// `resources/<component>/<Model>.fmu` when several components instantiate the same FMU
+    /// (ecos 0.7 shares one model between the components of one source and mixes up their
+    /// values; one copy per component keeps every host right).
+    fn source(&self, component: &ComponentDescription) -> String {
+        let shared = self
+            .components
+            .iter()
+            .filter(|c| c.fmu == component.fmu)
+            .count()
+            > 1;
+        if shared {
+            format!("resources/{}/{}.fmu", component.name, component.fmu)
+        } else {
+            format!("resources/{}.fmu", component.fmu)
+        }
+    }
+
     /// The SSP system this describes, with the FMUs of `fmu_dir`, and the FMU file of every
     /// component source.
     pub fn system(&self, fmu_dir: &Path) -> Result<(System, Vec<(String, PathBuf)>), String> {
@@ -145,12 +163,8 @@ impl Description {
         let mut files = Vec::new();
         for c in &self.components {
             let file = fmu_dir.join(format!("{}.fmu", c.fmu));
-            let md = model_description(&file).map_err(context)?;
-            let source = format!("resources/{}.fmu", c.fmu);
-            if !files.iter().any(|(s, _)| *s == source) {
-                files.push((source, file));
-            }
-            descriptions.push(md);
+            descriptions.push(model_description(&file).map_err(context)?);
+            files.push((self.source(c), file));
         }
         let lookup = |end: &Endpoint| -> Result<&ScalarVariable, String> {
             let index = self
@@ -205,7 +219,7 @@ impl Description {
             }
             components.push(Component {
                 name: c.name.clone(),
-                source: format!("resources/{}.fmu", c.fmu),
+                source: self.source(c),
                 connectors,
                 parameters,
             });
