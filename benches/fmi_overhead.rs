@@ -1,7 +1,9 @@
 //! FMI overhead of one shared library, side by side in one run:
 //! - `model_step_rust`: the anchor, `CvsaDamper`'s step called as plain Rust (no FMI at all);
 //! - `do_step_c_abi_dlopen`: fmi2DoStep of the packed FMU, dlopen'ed by the Rust host;
-//! - `set_get_8_reals_c_abi_dlopen`: one fmi2SetReal and one fmi2GetReal of 8 values each.
+//! - `set_get_8_reals_c_abi_dlopen`: one fmi2SetReal and one fmi2GetReal of 8 values each;
+//! - `set_8_reals_c_abi_dlopen`, `get_8_reals_c_abi_dlopen`: each call alone (the get without a
+//!   set before it, so without the model's recalculation of its outputs).
 //!
 //! The overhead per doStep is `do_step_c_abi_dlopen - model_step_rust`.
 //! Run: `cargo bench --bench fmi_overhead`.
@@ -92,6 +94,26 @@ fn bench(c: &mut Criterion) {
                 );
                 (api.get_real)(instance.raw(), get_vrs.as_ptr(), 8, out.as_mut_ptr());
             }
+            black_box(out[0])
+        })
+    });
+    group.bench_function("set_8_reals_c_abi_dlopen", |b| {
+        b.iter(|| {
+            // SAFETY: as above.
+            unsafe {
+                (api.set_real)(
+                    instance.raw(),
+                    set_vrs.as_ptr(),
+                    8,
+                    black_box(values.as_ptr()),
+                )
+            }
+        })
+    });
+    group.bench_function("get_8_reals_c_abi_dlopen", |b| {
+        b.iter(|| {
+            // SAFETY: as above.
+            unsafe { (api.get_real)(instance.raw(), get_vrs.as_ptr(), 8, out.as_mut_ptr()) };
             black_box(out[0])
         })
     });

@@ -13,6 +13,7 @@ use std::any::Any;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 mod derivatives;
+mod lookup;
 
 /// Two communication points closer than this (relative to max(1, |t|)) are the same point.
 /// Hosts accumulate `t += h`; this absorbs their rounding without hiding a skipped step.
@@ -207,6 +208,8 @@ static NEXT_SNAPSHOT_ID: AtomicU64 = AtomicU64::new(1);
 /// One FMU instance.
 pub struct Component {
     info: &'static ModelInfo,
+    /// The value checks of the setters and getters, precomputed.
+    table: lookup::Lookup,
     logger: Logger,
     clock: Clock,
     model: Box<dyn DynModel>,
@@ -259,6 +262,7 @@ impl Component {
         let initial_model = model.save();
         Ok(Self {
             info,
+            table: lookup::Lookup::new(info),
             logger,
             clock: Clock::AFTER_INSTANTIATION,
             model,
@@ -382,44 +386,78 @@ impl Component {
         kind: VariableKind,
         vr: u32,
     ) -> FmiResult<&'static VariableInfo> {
-        self.info.variable(kind, vr).ok_or_else(|| {
+        self.table
+            .variable(kind, vr)
+            .ok_or_else(|| Self::unknown(function, kind, vr))
+    }
+
+    // The checks below run for every value of every call; their messages are built apart
+    // (cold), so that a value that passes costs a table load and a few comparisons.
+
+    #[cold]
+    fn unknown(function: &str, kind: VariableKind, vr: u32) -> FmiError {
+        FmiError::error(format!(
+            "{function}: unknown value reference {vr} (no {kind:?} variable has it)"
+        ))
+    }
+
+    #[cold]
+    fn not_settable(function: &str, v: &VariableInfo, state: FmiState) -> FmiError {
+        FmiError::error(format!(
+            "{function}: variable \"{}\" (causality {}, variability {}) cannot be set in state {}",
+            v.name,
+            v.causality.as_str(),
+            v.variability.as_str(),
+            state.name()
+        ))
+    }
+
+    #[cold]
+    fn out_of_range(function: &str, v: &VariableInfo, value: f64) -> FmiError {
+        if value.is_finite() {
             FmiError::error(format!(
-                "{function}: unknown value reference {vr} (no {kind:?} variable has it)"
+                "{function}: value {value} for \"{}\" is outside [{}, {}] {}",
+                v.name, v.min, v.max, v.unit
             ))
-        })
+        } else {
+            FmiError::error(format!(
+                "{function}: value {value} for \"{}\" is not a finite number",
+                v.name
+            ))
+        }
+    }
+
+    /// The variable of `vr` if the host may set it in the current state.
+    #[inline]
+    fn settable(
+        &self,
+        function: &str,
+        kind: VariableKind,
+        vr: u32,
+    ) -> FmiResult<&'static VariableInfo> {
+        match self.table.settable(kind, vr, self.clock.state) {
+            Ok(Some(v)) => Ok(v),
+            Ok(None) => Err(Self::unknown(function, kind, vr)),
+            Err(v) => Err(Self::not_settable(function, v, self.clock.state)),
+        }
     }
 
     /// Validates every value before storing any, so a rejected call changes nothing.
     fn check_settable(&self, function: &str, kind: VariableKind, vrs: &[u32]) -> FmiResult {
         for &vr in vrs {
-            let v = self.lookup(function, kind, vr)?;
-            if !v.settable_in(self.clock.state) {
-                return Err(FmiError::error(format!(
-                    "{function}: variable \"{}\" (causality {}, variability {}) cannot be set in state {}",
-                    v.name,
-                    v.causality.as_str(),
-                    v.variability.as_str(),
-                    self.clock.state.name()
-                )));
-            }
+            self.settable(function, kind, vr)?;
         }
         Ok(())
     }
 
+    /// Finite and within the variable's [min, max].
+    #[inline]
     fn check_range(v: &VariableInfo, function: &str, value: f64) -> FmiResult {
-        if !value.is_finite() {
-            return Err(FmiError::error(format!(
-                "{function}: value {value} for \"{}\" is not a finite number",
-                v.name
-            )));
+        if value.is_finite() && value >= v.min && value <= v.max {
+            Ok(())
+        } else {
+            Err(Self::out_of_range(function, v, value))
         }
-        if value < v.min || value > v.max {
-            return Err(FmiError::error(format!(
-                "{function}: value {value} for \"{}\" is outside [{}, {}] {}",
-                v.name, v.min, v.max, v.unit
-            )));
-        }
-        Ok(())
     }
 
     fn refresh(&mut self) {
@@ -431,9 +469,9 @@ impl Component {
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> FmiResult {
         const F: &str = "fmi2SetReal";
-        self.check_settable(F, VariableKind::Real, vrs)?;
+        // Every value checked (settable in this state, finite, in range) before any is stored.
         for (&vr, &value) in vrs.iter().zip(values) {
-            Self::check_range(self.lookup(F, VariableKind::Real, vr)?, F, value)?;
+            Self::check_range(self.settable(F, VariableKind::Real, vr)?, F, value)?;
         }
         for (&vr, &value) in vrs.iter().zip(values) {
             self.model.set_real(vr, value);
@@ -444,10 +482,9 @@ impl Component {
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> FmiResult {
         const F: &str = "fmi2SetInteger";
-        self.check_settable(F, VariableKind::Integer, vrs)?;
         for (&vr, &value) in vrs.iter().zip(values) {
             Self::check_range(
-                self.lookup(F, VariableKind::Integer, vr)?,
+                self.settable(F, VariableKind::Integer, vr)?,
                 F,
                 f64::from(value),
             )?;
@@ -482,8 +519,12 @@ impl Component {
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> FmiResult {
         self.refresh();
         for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            self.lookup("fmi2GetReal", VariableKind::Real, vr)?;
-            *slot = self.model.get_real(vr).unwrap_or(f64::NAN);
+            // The model's typed getter knows exactly the Real value references of the model
+            // description (both come from it): `None` is an unknown reference.
+            *slot = self
+                .model
+                .get_real(vr)
+                .ok_or_else(|| Self::unknown("fmi2GetReal", VariableKind::Real, vr))?;
         }
         Ok(())
     }
