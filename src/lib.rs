@@ -10,7 +10,9 @@
 //!   It knows nothing of cars.
 //! - [`physics`]: damper maps, hydraulics, ... (no FMI in it).
 //! - [`mbs`]: the rigid multibody engine in the Newton-Euler augmented formulation (no FMI in it).
-//! - [`vehicle`]: corners and cars on the engine, the vehicle force elements and roads (no FMI).
+//! - [`control`]: the semi-active suspension controller (no FMI in it).
+//! - [`vehicle`]: corners and cars on the engine, the vehicle force elements, roads, the
+//!   four-poster road signals and the ride metrics (no FMI).
 //! - [`models`]: one file per FMU model, binding physics to its model description; the registry.
 //! - [`exports`]: `fmi2Instantiate`, which hands the registry to the FMI layer.
 //!
@@ -19,6 +21,7 @@
 #![deny(unsafe_code)]
 
 pub mod abi;
+pub mod control;
 #[allow(unsafe_code)]
 pub mod exports;
 pub mod fmi;
