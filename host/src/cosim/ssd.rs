@@ -360,3 +360,190 @@ pub fn read(
     out.check()?;
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{read, write};
+    use crate::cosim::ssv;
+    use crate::cosim::system::{
+        Component, Connection, Connector, ConnectorKind, Endpoint, Experiment, Parameter, System,
+        Value, ValueType,
+    };
+    use std::collections::HashMap;
+
+    fn system() -> System {
+        let connector = |name: &str, kind, value_type| Connector {
+            name: name.into(),
+            kind,
+            value_type: Some(value_type),
+        };
+        System {
+            name: "Rig & <test>".into(),
+            description: Some("a \"quoted\" description".into()),
+            components: vec![
+                Component {
+                    name: "car".into(),
+                    source: "resources/Car.fmu".into(),
+                    connectors: vec![
+                        connector("y", ConnectorKind::Output, ValueType::Real),
+                        connector("u", ConnectorKind::Input, ValueType::Real),
+                    ],
+                    parameters: vec![
+                        Parameter {
+                            name: "on".into(),
+                            value: Value::Boolean(true),
+                        },
+                        Parameter {
+                            name: "k".into(),
+                            value: Value::Real(1.0 / 3.0),
+                        },
+                    ],
+                },
+                Component {
+                    name: "ctl".into(),
+                    source: "resources/Ctl.fmu".into(),
+                    connectors: vec![
+                        connector("u", ConnectorKind::Input, ValueType::Real),
+                        connector("y", ConnectorKind::Output, ValueType::Real),
+                    ],
+                    parameters: Vec::new(),
+                },
+            ],
+            connections: vec![
+                Connection {
+                    from: Endpoint::parse("car.y").unwrap(),
+                    to: Endpoint::parse("ctl.u").unwrap(),
+                },
+                Connection {
+                    from: Endpoint::parse("ctl.y").unwrap(),
+                    to: Endpoint::parse("car.u").unwrap(),
+                },
+            ],
+            experiment: Experiment {
+                start_time: Some(0.0),
+                stop_time: Some(12.0),
+                step_size: Some(1e-3),
+            },
+            parameter_set: "Set".into(),
+        }
+    }
+
+    /// The SSV files of `system`, as the package writer stores them.
+    fn files(system: &System) -> HashMap<String, String> {
+        system
+            .components
+            .iter()
+            .filter(|c| !c.parameters.is_empty())
+            .map(|c| {
+                (
+                    super::parameter_file(c),
+                    ssv::write(&system.parameter_set, &c.parameters),
+                )
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_written_system_reads_back_equal() {
+        let s = system();
+        let files = files(&s);
+        let mut reader = |uri: &str| files.get(uri).cloned().ok_or_else(|| format!("no {uri}"));
+        let back = read(&write(&s), &mut reader).unwrap();
+        assert_eq!(back, s);
+    }
+
+    #[test]
+    fn other_prefixes_inline_values_and_prefixed_bindings_are_read() {
+        let text = r#"<?xml version="1.0"?>
+<a:SystemStructureDescription xmlns:a="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:b="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:c="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="S">
+  <a:System name="S">
+    <a:Elements>
+      <a:Component name="m" source="resources/M.fmu">
+        <a:Connectors><a:Connector name="x" kind="output"/></a:Connectors>
+        <a:ParameterBindings>
+          <a:ParameterBinding prefix="m.">
+            <a:ParameterValues>
+              <c:ParameterSet version="1.0" name="inline">
+                <c:Parameters>
+                  <c:Parameter name="m.n"><c:Integer value="3"/></c:Parameter>
+                </c:Parameters>
+              </c:ParameterSet>
+            </a:ParameterValues>
+          </a:ParameterBinding>
+        </a:ParameterBindings>
+      </a:Component>
+    </a:Elements>
+  </a:System>
+  <a:DefaultExperiment stopTime="2"/>
+</a:SystemStructureDescription>"#;
+        let s = read(text, &mut |uri: &str| Err(format!("unexpected {uri}"))).unwrap();
+        assert_eq!(s.parameter_set, "inline");
+        assert_eq!(
+            s.components[0].parameters,
+            [Parameter {
+                name: "n".into(),
+                value: Value::Integer(3)
+            }]
+        );
+        assert_eq!(s.components[0].connectors[0].value_type, None);
+        assert_eq!(s.experiment.stop_time, Some(2.0));
+        assert_eq!(s.experiment.step_size, None);
+    }
+
+    #[test]
+    fn what_the_reader_does_not_support_is_named() {
+        let s = system();
+        let good = write(&s);
+        let files = files(&s);
+        for (from, to, expected) in [
+            (
+                "<ssd:Connection startElement=\"car\" startConnector=\"y\"",
+                "<ssd:Connection startConnector=\"y\"",
+                "system's own connectors",
+            ),
+            (
+                "endConnector=\"u\"/>\n      <ssd:Connection startElement=\"ctl\"",
+                "endConnector=\"u\"><ssc:LinearTransformation factor=\"2\"/></ssd:Connection>\n      <ssd:Connection startElement=\"ctl\"",
+                "<LinearTransformation> transformations are not supported",
+            ),
+            (
+                "<ssc:Real/>",
+                "<ssc:Enumeration name=\"E\"/>",
+                "type Enumeration is not supported",
+            ),
+            (
+                "version=\"1.0\" name=\"Rig",
+                "version=\"2.0\" name=\"Rig",
+                "not SSP 1.x",
+            ),
+            (
+                "<ssd:Elements>",
+                "<ssd:Elements><ssd:System name=\"inner\"/>",
+                "<System> elements are not supported",
+            ),
+            (
+                "source=\"resources/car.ssv\"",
+                "source=\"resources/missing.ssv\"",
+                "no resources/missing.ssv",
+            ),
+            (
+                "kind=\"input\"",
+                "kind=\"sideways\"",
+                "unknown kind \"sideways\"",
+            ),
+            (
+                "endElement=\"ctl\" endConnector=\"u\"",
+                "endElement=\"ctl\" endConnector=\"y\"",
+                "not an input",
+            ),
+        ] {
+            assert!(good.contains(from), "{from}");
+            let bad = good.replacen(from, to, 1);
+            let mut reader = |uri: &str| files.get(uri).cloned().ok_or_else(|| format!("no {uri}"));
+            let error = read(&bad, &mut reader).unwrap_err();
+            assert!(error.contains(expected), "{expected}: {error}");
+        }
+    }
+}
