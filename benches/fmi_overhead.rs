@@ -82,41 +82,21 @@ fn bench(c: &mut Criterion) {
     let values = [0.01, 0.3, 1.0, 500.0, 400.0, 3000.0, 800.0, 3000.0];
     let mut out = [0.0f64; 8];
     let api = fmu.api();
+    let raw = instance.raw();
+    // SAFETY (both): a live component of this library; arrays of the lengths given.
+    let set = || unsafe { (api.set_real)(raw, set_vrs.as_ptr(), 8, black_box(values.as_ptr())) };
+    let get = |out: &mut [f64; 8]| {
+        unsafe { (api.get_real)(raw, get_vrs.as_ptr(), 8, out.as_mut_ptr()) };
+        black_box(out[0])
+    };
     group.bench_function("set_get_8_reals_c_abi_dlopen", |b| {
         b.iter(|| {
-            // SAFETY: a live component of this library; arrays of the lengths given.
-            unsafe {
-                (api.set_real)(
-                    instance.raw(),
-                    set_vrs.as_ptr(),
-                    8,
-                    black_box(values.as_ptr()),
-                );
-                (api.get_real)(instance.raw(), get_vrs.as_ptr(), 8, out.as_mut_ptr());
-            }
-            black_box(out[0])
+            set();
+            get(&mut out)
         })
     });
-    group.bench_function("set_8_reals_c_abi_dlopen", |b| {
-        b.iter(|| {
-            // SAFETY: as above.
-            unsafe {
-                (api.set_real)(
-                    instance.raw(),
-                    set_vrs.as_ptr(),
-                    8,
-                    black_box(values.as_ptr()),
-                )
-            }
-        })
-    });
-    group.bench_function("get_8_reals_c_abi_dlopen", |b| {
-        b.iter(|| {
-            // SAFETY: as above.
-            unsafe { (api.get_real)(instance.raw(), get_vrs.as_ptr(), 8, out.as_mut_ptr()) };
-            black_box(out[0])
-        })
-    });
+    group.bench_function("set_8_reals_c_abi_dlopen", |b| b.iter(set));
+    group.bench_function("get_8_reals_c_abi_dlopen", |b| b.iter(|| get(&mut out)));
     group.finish();
     drop(instance);
     drop(fmu);

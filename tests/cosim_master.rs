@@ -404,22 +404,20 @@ fn names_and_types_the_fmus_do_not_have_are_refused_with_the_name() {
             .to_string();
         assert!(error.contains(expected), "{record}: {error}");
     }
-    let mut json: serde_json::Value = serde_json::from_str(SYSTEM).unwrap();
-    json["components"][0]["parameters"]["damper_model"] = serde_json::json!(1.5);
-    let error = Description::parse(&json.to_string())
-        .unwrap()
-        .pack(&fmu_dir(), &dir.path().join("bad.ssp"))
-        .unwrap_err();
+    let pack_error = |change: &dyn Fn(&mut serde_json::Value)| {
+        let mut json: serde_json::Value = serde_json::from_str(SYSTEM).unwrap();
+        change(&mut json);
+        Description::parse(&json.to_string())
+            .unwrap()
+            .pack(&fmu_dir(), &dir.path().join("bad.ssp"))
+            .unwrap_err()
+    };
+    let error = pack_error(&|j| j["components"][0]["parameters"]["damper_model"] = 1.5.into());
     assert!(
         error.contains("damper_model") && error.contains("Integer"),
         "{error}"
     );
-    let mut json: serde_json::Value = serde_json::from_str(SYSTEM).unwrap();
-    json["connections"][0]["to"] = serde_json::json!("front.Ks");
-    let error = Description::parse(&json.to_string())
-        .unwrap()
-        .pack(&fmu_dir(), &dir.path().join("bad.ssp"))
-        .unwrap_err();
+    let error = pack_error(&|j| j["connections"][0]["to"] = "front.Ks".into());
     assert!(
         error.contains("front.Ks") && error.contains("not an input"),
         "{error}"

@@ -27,6 +27,8 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.ssp.ssd import read_ssd
 
+import hosts
+
 
 def _set_parameter(fmu: FMU2Slave, vr: int, kind: str, text: str) -> None:
     if kind == "Real":
@@ -133,8 +135,4 @@ def run(ssp: Path, step: float, stop: float, algorithm: str, record: Sequence[st
         shutil.rmtree(work, ignore_errors=True)
         for d in unzipped:
             shutil.rmtree(d, ignore_errors=True)
-    a = np.array(rows, dtype=float)
-    out = {"time": a[:, 0]}
-    for j, name in enumerate(record):
-        out[name] = a[:, j + 1]
-    return out
+    return hosts.columns(rows, record)

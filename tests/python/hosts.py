@@ -190,9 +190,14 @@ def run_ecos(
     finally:
         sim.free()
         ss.free()
+    return columns(rows, outputs)
+
+
+def columns(rows: Sequence[Sequence[float]], names: Sequence[str]) -> dict[str, np.ndarray]:
+    """Rows of ``[time, value per name]`` as ``{"time": ..., name: ...}``."""
     a = np.array(rows, dtype=float)
     out = {"time": a[:, 0]}
-    for j, n in enumerate(outputs):
+    for j, n in enumerate(names):
         out[n] = a[:, j + 1]
     return out
 

@@ -98,11 +98,7 @@ def run_ecos(ssp: Path, step: float, steps: int, parameter_set: str,
         sim.terminate()
     finally:
         sim.free()
-    a = np.array(rows, dtype=float)
-    out = {"time": a[:, 0]}
-    for j, name in enumerate(record):
-        out[name] = a[:, j + 1]
-    return out
+    return hosts.columns(rows, record)
 
 
 def ecos_value(ssp: Path, step: float, parameter_set: str, getter: str, name: str):
