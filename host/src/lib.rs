@@ -13,6 +13,7 @@
 //! - [`uri`]: `file://` URIs for `fmuResourceLocation`.
 //! - [`pack`]: writes `fmu/<Model>.fmu` for every model of the library.
 //! - [`mbs_cli`]: the `suspension-fmu mbs` subcommands.
+//! - [`optimize`]: the optimisation layer over any FMU (`suspension-fmu optimize`).
 //!
 //! The host modules are not specific to the models of this project; [`pack`] and [`mbs_cli`]
 //! are. `unsafe` is denied except in the modules that call through C function pointers or
@@ -30,6 +31,7 @@ pub mod fmu;
 #[allow(unsafe_code)]
 pub mod instance;
 pub mod mbs_cli;
+pub mod optimize;
 pub mod pack;
 pub mod simulate;
 pub mod uri;

@@ -5,6 +5,11 @@
 //!   start values, writing `results/<Model>.csv`.
 //! - `suspension-fmu pack`: writes `fmu/<Model>.fmu` for every model.
 //! - `suspension-fmu mbs run <file>`: simulates a mechanism file.
+//! - `suspension-fmu optimize <problem.toml>`: optimises FMU parameters (see `problems/`).
+//!
+//! The main job also runs Table 1 of Optimization of mechatronic systems: application to a
+//! modern car equipped with a semi-active suspension when `fmu/SemiActiveCar.fmu` exists,
+//! with a small budget (`--budget` for longer runs).
 #![deny(unsafe_code)]
 
 use clap::{Parser, Subcommand};
@@ -19,6 +24,10 @@ use std::path::PathBuf;
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// Main job: evaluations of each Table 1 optimisation (default: a budget that keeps the
+    /// main job under 2 minutes on 2 cores).
+    #[arg(long)]
+    budget: Option<usize>,
 }
 
 #[derive(Subcommand)]
@@ -53,6 +62,9 @@ enum Command {
         #[arg(long, default_value = "out.csv")]
         out: PathBuf,
     },
+    /// Optimise FMU parameters: GA + Nelder-Mead, SLSQP, COBYLA, DOE or Monte-Carlo over any
+    /// FMU, by variable names (problem file format: problems/README.md).
+    Optimize(suspension_fmu_host::optimize::cli::OptimizeArgs),
     /// Multibody engine: simulate mechanism files.
     Mbs {
         #[command(subcommand)]
@@ -182,8 +194,10 @@ fn main() {
             )
         }),
         Some(Command::Mbs { command }) => suspension_fmu_host::mbs_cli::execute(command),
+        Some(Command::Optimize(args)) => suspension_fmu_host::optimize::cli::execute(&args),
         None => pack(std::path::Path::new("fmu"), None)
-            .and_then(|fmus| run_defaults(&fmus, std::path::Path::new("results"))),
+            .and_then(|fmus| run_defaults(&fmus, std::path::Path::new("results")))
+            .and_then(|()| suspension_fmu_host::optimize::cli::main_job_table1(cli.budget)),
     };
     if let Err(message) = result {
         eprintln!("error: {message}");

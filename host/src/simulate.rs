@@ -25,7 +25,7 @@ impl InputTable {
     /// The last row at or before `t` (binary search; a row within 1e-9 s·max(1, |t|) after `t`
     /// counts as at `t`, so decimal times in a file match the host's computed communication
     /// points).
-    fn at(&self, t: f64) -> Vec<(&str, f64)> {
+    pub fn at(&self, t: f64) -> Vec<(&str, f64)> {
         let slack = 1e-9 * t.abs().max(1.0);
         let after = self.rows.partition_point(|(time, _)| *time <= t + slack);
         let Some((_, values)) = after.checked_sub(1).map(|k| &self.rows[k]) else {
