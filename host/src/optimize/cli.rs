@@ -1,6 +1,7 @@
 //! `suspension-fmu optimize`: the command line of the optimisation layer, and the main job's
 //! Table 1 step.
 
+use super::problem::Method;
 use super::table1::{self, Table1Options};
 use super::{Options, run_file};
 use std::path::PathBuf;
@@ -23,6 +24,18 @@ pub struct OptimizeArgs {
     /// Random seed (overrides the problem's).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Replace the problem's method: ga+nm, ga, nelder-mead, slsqp, cobyla, doe, monte-carlo.
+    #[arg(long)]
+    pub method: Option<String>,
+    /// With --method doe: the number of Latin-hypercube designs.
+    #[arg(long)]
+    pub samples: Option<usize>,
+    /// With --method monte-carlo: seeds as `1,2,5` or `1-50`.
+    #[arg(long)]
+    pub seeds: Option<String>,
+    /// With --method monte-carlo: the parameter that takes the seeds (or `road.seed`).
+    #[arg(long)]
+    pub seed_variable: Option<String>,
     /// Directory of the result files.
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
@@ -36,6 +49,24 @@ pub struct OptimizeArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// `1,2,5` or `1-50` (inclusive).
+fn parse_seeds(text: &str) -> Result<Vec<f64>, String> {
+    let bad = || format!("--seeds {text}: expected `1,2,5` or `1-50`");
+    if let Some((a, b)) = text.split_once('-') {
+        let (a, b): (u64, u64) = (
+            a.trim().parse().map_err(|_| bad())?,
+            b.trim().parse().map_err(|_| bad())?,
+        );
+        if a > b {
+            return Err(bad());
+        }
+        return Ok((a..=b).map(|s| s as f64).collect());
+    }
+    text.split(',')
+        .map(|s| s.trim().parse::<f64>().map_err(|_| bad()))
+        .collect()
 }
 
 /// The Table 1 problem files.
@@ -61,8 +92,12 @@ pub fn execute(args: &OptimizeArgs) -> Result<(), String> {
         budget: args.budget,
         seed: args.seed,
         out_dir: args.out.clone(),
-        // stdout carries the protocol with --evaluator stdio: the bar and the summary go to stderr.
+        // The bar draws on stderr; with --evaluator stdio the summary goes there too.
         progress: !args.quiet,
+        method: args.method.as_deref().map(Method::parse).transpose()?,
+        samples: args.samples,
+        seeds: args.seeds.as_deref().map(parse_seeds).transpose()?,
+        seed_variable: args.seed_variable.clone(),
         external_workers,
     };
     if args.table1 {

@@ -173,15 +173,16 @@ pub fn run(
             }
         }
         Gradient::Cobyla => {
+            // The cobyla crate wants c(u) >= 0 (Powell's convention), slsqp c(u) <= 0.
             let plain: Vec<_> = constraints
                 .iter()
-                .map(|c| move |u: &[f64], d: &mut ()| c(u, None, d))
+                .map(|c| move |u: &[f64], d: &mut ()| -c(u, None, d))
                 .collect();
             let cons: Vec<&dyn cobyla::Func<()>> =
                 plain.iter().map(|c| c as &dyn cobyla::Func<()>).collect();
             let tols = cobyla::StopTols {
                 ftol_rel: tolerance,
-                xtol_abs: vec![1e-6; n],
+                xtol_abs: vec![1e-10; n],
                 ..Default::default()
             };
             let f = |u: &[f64], d: &mut ()| objective(u, None, d);

@@ -52,6 +52,11 @@ pub struct Options {
     /// Where the files go.
     pub out_dir: PathBuf,
     pub progress: bool,
+    /// Replaces the problem's method (`--method`), with its settings below.
+    pub method: Option<problem::Method>,
+    pub samples: Option<usize>,
+    pub seeds: Option<Vec<f64>>,
+    pub seed_variable: Option<String>,
     /// Batches go to another process over stdin/stdout (the Dask campaign) with this many
     /// workers; `None`: the thread pool.
     pub external_workers: Option<usize>,
@@ -65,6 +70,10 @@ impl Default for Options {
             seed: None,
             out_dir: PathBuf::from("results"),
             progress: true,
+            method: None,
+            samples: None,
+            seeds: None,
+            seed_variable: None,
             external_workers: None,
         }
     }
@@ -147,7 +156,26 @@ impl Report {
 
 /// Reads a problem and checks it against its FMU.
 pub fn load(path: &Path) -> Result<(Problem, Setup), String> {
-    let problem = Problem::read(path)?;
+    load_with(path, &Options::default())
+}
+
+/// Reads a problem, applies the command line's replacements, and checks it against its FMU.
+pub fn load_with(path: &Path, options: &Options) -> Result<(Problem, Setup), String> {
+    let mut problem = Problem::read(path)?;
+    let a = &mut problem.algorithm;
+    a.budget = options.budget.or(a.budget);
+    a.method = options.method.unwrap_or(a.method);
+    a.samples = options.samples.unwrap_or(a.samples);
+    if let Some(seeds) = &options.seeds {
+        a.seeds = seeds.clone();
+    }
+    if let Some(variable) = &options.seed_variable {
+        a.seed_variable = Some(variable.clone());
+    }
+    if let Some(seed) = options.seed {
+        problem.seed = seed;
+    }
+    problem.check_algorithm()?;
     let fmu = crate::Fmu::open(&problem.fmu)
         .map_err(|e| format!("{}: fmu {}: {e}", problem.file, problem.fmu.display()))?;
     let setup = problem::check::check(&problem, fmu.description())?;
@@ -160,13 +188,7 @@ fn default_threads() -> usize {
 
 /// Runs a problem file with the thread pool (or the external evaluator) and writes its files.
 pub fn run_file(path: &Path, options: &Options) -> Result<Report, String> {
-    let (mut problem, setup) = load(path)?;
-    if options.budget.is_some() {
-        problem.algorithm.budget = options.budget;
-    }
-    if let Some(seed) = options.seed {
-        problem.seed = seed;
-    }
+    let (problem, setup) = load_with(path, options)?;
     run_problem(&problem, setup, options)
 }
 
@@ -201,10 +223,13 @@ pub fn run_problem(problem: &Problem, setup: Setup, options: &Options) -> Result
     };
     let wall = started.elapsed().as_secs_f64();
     let standard = records.first().cloned().ok_or("no evaluation was made")?;
+    // The best feasible design, else the best of those that ran.
+    let by_fitness = |a: &&Record, b: &&Record| a.score.fitness.total_cmp(&b.score.fitness);
     let best = records
         .iter()
-        .filter(|r| r.score.ok)
-        .min_by(|a, b| a.score.fitness.total_cmp(&b.score.fitness))
+        .filter(|r| r.feasible())
+        .min_by(by_fitness)
+        .or_else(|| records.iter().filter(|r| r.score.ok).min_by(by_fitness))
         .unwrap_or(&standard)
         .clone();
     let mut report = Report {

@@ -16,6 +16,10 @@ use super::problem::{Problem, Sense};
 use super::space::Space;
 use super::worker::{Case, EvalStatus, Outcome};
 
+/// A constraint value c_j up to this (relative to its bound) counts as satisfied: methods
+/// that reach the constraint from outside (COBYLA) end a rounding error beyond it.
+pub const FEASIBILITY_TOLERANCE: f64 = 1e-6;
+
 /// What an algorithm learns of one point.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Score {
@@ -43,7 +47,12 @@ pub struct Record {
 
 impl Record {
     pub fn feasible(&self) -> bool {
-        self.score.ok && self.score.constraints.iter().all(|c| *c <= 1e-9)
+        self.score.ok
+            && self
+                .score
+                .constraints
+                .iter()
+                .all(|c| *c <= FEASIBILITY_TOLERANCE)
     }
 }
 

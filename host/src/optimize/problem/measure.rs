@@ -160,7 +160,9 @@ impl Accumulator {
             Aggregate::Std => {
                 let n = self.count as f64;
                 let mean = self.sum / n;
-                (self.squares / n - mean * mean).max(0.0).sqrt()
+                // Rounding may make it slightly negative; a NaN stays NaN.
+                let variance = self.squares / n - mean * mean;
+                if variance < 0.0 { 0.0 } else { variance.sqrt() }
             }
             // A NaN sample stays: no later sample compares greater or smaller.
             Aggregate::Max | Aggregate::Min | Aggregate::MaxAbs => self.value,

@@ -107,6 +107,18 @@ impl Method {
             .find(|(_, m)| *m == self)
             .map_or("?", |(n, _)| n)
     }
+
+    /// The method of a name, or an error listing the names.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        Self::NAMES
+            .iter()
+            .find(|(n, _)| *n == text)
+            .map(|(_, m)| *m)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Self::NAMES.iter().map(|(n, _)| *n).collect();
+                format!("unknown method \"{text}\" (one of {})", names.join(", "))
+            })
+    }
 }
 
 /// Algorithm settings (each method reads its own; defaults in [`Algorithm::default`]).
@@ -349,7 +361,20 @@ impl Problem {
             problem.algorithm = read_algorithm(Fields::new(origin, node, "[algorithm]")?)?;
         }
         top.finish()?;
+        problem.check_algorithm()?;
         Ok(problem)
+    }
+
+    /// What a method needs that the file (or the command line) must give.
+    pub fn check_algorithm(&self) -> Result<(), String> {
+        let a = &self.algorithm;
+        if a.method == Method::MonteCarlo && (a.seeds.is_empty() || a.seed_variable.is_none()) {
+            return Err(format!(
+                "{}: monte-carlo needs `seeds` and `seed_variable` in [algorithm]",
+                self.file
+            ));
+        }
+        Ok(())
     }
 
     /// The index of a measure, added if new.
@@ -519,17 +544,7 @@ fn read_algorithm(mut a: Fields) -> Result<Algorithm, String> {
     let mut out = Algorithm::default();
     let method_line = a.take_line("method");
     if let Some(method) = a.string("method")? {
-        out.method = Method::NAMES
-            .iter()
-            .find(|(n, _)| *n == method)
-            .map(|(_, m)| *m)
-            .ok_or_else(|| {
-                let names: Vec<&str> = Method::NAMES.iter().map(|(n, _)| *n).collect();
-                a.error(
-                    method_line,
-                    format!("unknown method \"{method}\" (one of {})", names.join(", ")),
-                )
-            })?;
+        out.method = Method::parse(method).map_err(|e| a.error(method_line, e))?;
     }
     out.budget = a.count("budget", 1)?;
     macro_rules! set {
@@ -569,9 +584,6 @@ fn read_algorithm(mut a: Fields) -> Result<Algorithm, String> {
         }
     }
     out.seed_variable = a.string("seed_variable")?.map(str::to_string);
-    if out.method == Method::MonteCarlo && (out.seeds.is_empty() || out.seed_variable.is_none()) {
-        return Err(a.error(a.line, "monte-carlo needs `seeds` and `seed_variable`"));
-    }
     a.finish()?;
     Ok(out)
 }
