@@ -5,11 +5,12 @@
 //! Penalty (Optimization of mechatronic systems: application to a modern car equipped with a
 //! semi-active suspension, section 7): in minimisation form g = ±Σ w m, with g_ref the value
 //! of the standard design (evaluated first),
-//! - a design that fails (cannot be assembled, an FMI error, discarded, over time) scores
-//!   g_ref + |g_ref| p (1 + d), d the RMS distance of its unit point from the standard one, so
-//!   that the further it strays from the standard value the worse it is;
 //! - a design that violates constraints scores g + |g_ref| p_c Σ v_j, with v_j the violation
-//!   relative to the bound's magnitude.
+//!   relative to the bound's magnitude;
+//! - a design that fails (cannot be assembled, an FMI error, discarded, over time) scores
+//!   F_ref + |g_ref| p (1 + d), F_ref the standard design's score and d the RMS distance of its
+//!   unit point from the standard one: worse than the standard design, and the worse the
+//!   further it strays from the standard values.
 
 use super::pool::Evaluator;
 use super::problem::{Problem, Sense};
@@ -64,6 +65,8 @@ pub struct Study<'a> {
     /// Unit point of the standard design.
     pub standard: Vec<f64>,
     reference: Option<f64>,
+    /// The standard design's score (its g and constraint penalty).
+    reference_fitness: f64,
     /// Maximum number of evaluations.
     pub limit: usize,
     phase: String,
@@ -103,6 +106,7 @@ impl<'a> Study<'a> {
             records: Vec::new(),
             standard,
             reference: None,
+            reference_fitness: 1.0,
             limit,
             phase: String::new(),
             progress,
@@ -191,7 +195,7 @@ impl<'a> Study<'a> {
                 / u.len().max(1) as f64)
                 .sqrt();
             let score = Score {
-                fitness: g_ref + scale * algorithm.penalty * (1.0 + d),
+                fitness: self.reference_fitness + scale * algorithm.penalty * (1.0 + d),
                 objective: f64::NAN,
                 constraints: vec![f64::NAN; self.constraint_count()],
                 ok: false,
@@ -231,6 +235,9 @@ impl<'a> Study<'a> {
                 }
             }
             let (objective, score) = self.score(u, &outcome);
+            if self.records.is_empty() {
+                self.reference_fitness = score.fitness;
+            }
             let id = self.records.len();
             let better = self
                 .best
