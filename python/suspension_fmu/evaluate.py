@@ -12,7 +12,8 @@ import tempfile
 import time
 
 from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave, FMICallException
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
 
 # One runner per worker process and FMU (keyed by the archive's SHA-256).
 _RUNNERS: dict[str, "Runner"] = {}
