@@ -300,3 +300,42 @@ fn monte_carlo_over_road_seeds() {
             .all(|r| r.design == report.standard.design)
     );
 }
+
+#[test]
+fn the_table1_problems_name_the_six_controller_parameters() {
+    use suspension_fmu_host::optimize::problem::{Problem, Sense, check::check};
+    let expected = [
+        "K_heave",
+        "K_pitch",
+        "K_roll",
+        "f_cut",
+        "K_pitch_p",
+        "i_bias",
+    ];
+    let car = common::fmu_paths()
+        .iter()
+        .find(|p| p.ends_with("SemiActiveCar.fmu"));
+    for (file, sense, objective) in [
+        ("problems/table1_comfort.toml", Sense::Minimize, "f_comfort"),
+        (
+            "problems/table1_handling.toml",
+            Sense::Maximize,
+            "f_handling",
+        ),
+    ] {
+        let problem = Problem::read(&common::repo_root().join(file)).unwrap();
+        let names: Vec<&str> = problem.design.iter().map(|d| d.name.as_str()).collect();
+        assert_eq!(names, expected, "{file}");
+        assert!(problem.fmu.ends_with("fmu/SemiActiveCar.fmu"), "{file}");
+        assert_eq!(problem.objective.sense, sense);
+        assert_eq!(
+            problem.measures[problem.objective.terms[0].1].label(),
+            objective
+        );
+        // Once the car is packed, its description must accept every name of the problem.
+        if let Some(car) = car {
+            let fmu = suspension_fmu_host::Fmu::open(car).unwrap();
+            check(&problem, fmu.description()).unwrap_or_else(|e| panic!("{file}: {e}"));
+        }
+    }
+}

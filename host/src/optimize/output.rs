@@ -9,11 +9,12 @@ pub fn constraint_labels(problem: &Problem) -> Vec<String> {
     let mut labels = Vec::new();
     for c in &problem.constraints {
         let m = problem.measures[c.measure].label();
+        let of = if c.relative { "*standard" } else { "" };
         if let Some(u) = c.upper {
-            labels.push(format!("{m}<={u}"));
+            labels.push(format!("{m}<={u}{of}"));
         }
         if let Some(l) = c.lower {
-            labels.push(format!("{m}>={l}"));
+            labels.push(format!("{m}>={l}{of}"));
         }
     }
     labels

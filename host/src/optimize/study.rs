@@ -163,10 +163,25 @@ impl<'a> Study<'a> {
         let mut constraints = Vec::new();
         for c in &self.problem.constraints {
             let m = measures[c.measure];
+            // Relative bounds scale with the standard design's value (its own measures while
+            // it is being scored).
+            let factor = if c.relative {
+                self.records.first().map_or(m, |r| {
+                    r.outcome
+                        .measures
+                        .get(c.measure)
+                        .copied()
+                        .unwrap_or(f64::NAN)
+                })
+            } else {
+                1.0
+            };
             if let Some(u) = c.upper {
+                let u = u * factor;
                 constraints.push((m - u) / u.abs().max(1e-300));
             }
             if let Some(l) = c.lower {
+                let l = l * factor;
                 constraints.push((l - m) / l.abs().max(1e-300));
             }
         }

@@ -46,12 +46,14 @@ pub struct Objective {
     pub terms: Vec<(f64, usize)>,
 }
 
-/// lower <= measure <= upper (either may be absent).
+/// lower <= measure <= upper (either may be absent); with `relative`, the bounds are factors
+/// of the standard design's value of the measure ("no worse than the standard design").
 #[derive(Clone, Debug, PartialEq)]
 pub struct Constraint {
     pub measure: usize,
     pub lower: Option<f64>,
     pub upper: Option<f64>,
+    pub relative: bool,
     pub line: usize,
 }
 
@@ -337,12 +339,14 @@ impl Problem {
                 }
                 _ => {}
             }
+            let relative = c.boolean("relative")?.unwrap_or(false);
             let line = c.line;
             c.finish()?;
             problem.constraints.push(Constraint {
                 measure,
                 lower,
                 upper,
+                relative,
                 line,
             });
         }
