@@ -173,7 +173,6 @@ fn failing_designs_are_penalised_with_their_reason_and_avoided() {
     // The function cannot be evaluated for x > 1 (like a mechanism that cannot be assembled);
     // the minimum of the rest is at x = 1.
     let text = ROSENBROCK
-        .replace("minimize = \"f\"", "minimize = \"f\"")
         .replace("standard = -1.2", "standard = 0.0")
         .replace("standard = 1.0", "standard = 0.0");
     let f = |x: &[f64]| {

@@ -21,40 +21,13 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     path
 }
 
-/// A short DoubleWishbone ride problem on an ISO road (`{method}` and `{extra}` filled in).
+/// A short DoubleWishbone ride problem on an ISO road (tests/data/optimize_ride.toml, shared
+/// with the campaign's pytest) with its `[algorithm]` lines.
 fn ride(method: &str, extra: &str) -> String {
-    format!(
-        r#"fmu = "{fmu}"
-stop_time = 0.3
-step = 0.001
-window_start = 0.05
-seed = 3
-[road]
-height = "z_road"
-rate = "dz_road"
-class = "D"
-speed = 20.0
-fade_in = 0.05
-[[design]]
-name = "Ks"
-lower = 40000.0
-upper = 110000.0
-[[design]]
-name = "Ns"
-lower = 1500.0
-upper = 9000.0
-scale = "log"
-[objective]
-minimize = "rms(a1)"
-[[constraint]]
-measure = "std(travel)"
-upper = 0.004
-[algorithm]
-method = "{method}"
-{extra}
-"#,
-        fmu = fmu("DoubleWishbone").display()
-    )
+    include_str!("data/optimize_ride.toml")
+        .replace("@FMU@", &fmu("DoubleWishbone").display().to_string())
+        .replace("@STOP@", "0.3")
+        + &format!("method = \"{method}\"\n{extra}\n")
 }
 
 fn options(dir: &Path, threads: usize) -> Options {
@@ -126,7 +99,7 @@ fn problem_errors_name_the_line() {
         fmu("DoubleWishbone").display()
     );
     let path = write(dir.path(), "p.json", &json);
-    let error = load(&path).err().expect("m9 accepted");
+    let error = load(&path).expect_err("m9 accepted");
     assert!(
         error.starts_with(&format!("{} line 5: unknown variable `m9`", path.display())),
         "{error}"
@@ -139,7 +112,7 @@ fn problem_errors_name_the_line() {
             "\"m2\", \"lower\": 3, \"upper\": 2",
         ),
     );
-    let error = load(&path).err().expect("inverted bounds accepted");
+    let error = load(&path).expect_err("inverted bounds accepted");
     assert!(
         error.starts_with(&format!("{} line 5: `m2`: inverted bounds", path.display())),
         "{error}"

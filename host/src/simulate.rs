@@ -155,8 +155,26 @@ fn set_value(fmu: &Fmu, instance: &Instance, name: &str, value: f64) -> Result<(
     let variable = fmu
         .variable(name)
         .ok_or_else(|| HostError::UnknownVariable(name.to_string()))?;
-    let vr = [variable.value_reference];
-    let (function, status) = match variable.variable_type {
+    set_typed(
+        instance,
+        variable.value_reference,
+        variable.variable_type,
+        name,
+        value,
+    )
+}
+
+/// Sets a number through the fmi2Set function of the variable's type (Integers rounded,
+/// Booleans true unless 0); `name` is for the error of a String variable.
+pub fn set_typed(
+    instance: &Instance,
+    vr: u32,
+    kind: VariableType,
+    name: &str,
+    value: f64,
+) -> Result<(), HostError> {
+    let vr = [vr];
+    let (function, status) = match kind {
         VariableType::Real => ("fmi2SetReal", instance.set_real(&vr, &[value])),
         VariableType::Integer | VariableType::Enumeration => (
             "fmi2SetInteger",
@@ -165,7 +183,7 @@ fn set_value(fmu: &Fmu, instance: &Instance, name: &str, value: f64) -> Result<(
         VariableType::Boolean => ("fmi2SetBoolean", instance.set_boolean(&vr, &[value != 0.0])),
         VariableType::String => {
             return Err(HostError::Invalid(format!(
-                "\"{name}\" is a String variable; simulate sets numbers only"
+                "\"{name}\" is a String variable; only numbers can be set"
             )));
         }
     };

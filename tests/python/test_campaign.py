@@ -31,38 +31,9 @@ BINARY = ROOT / "target" / "release" / "suspension-fmu"
 
 
 def _problem(tmp_path: Path, fmu: Path, stop: float, algorithm: str) -> Path:
-    text = f"""fmu = "{fmu}"
-stop_time = {stop}
-step = 0.001
-window_start = 0.05
-seed = 5
-[road]
-height = "z_road"
-rate = "dz_road"
-class = "D"
-speed = 20.0
-fade_in = 0.05
-[[design]]
-name = "Ks"
-lower = 40000.0
-upper = 110000.0
-[[design]]
-name = "Ns"
-lower = 1500.0
-upper = 9000.0
-scale = "log"
-[[design]]
-name = "m3"
-lower = 30.0
-upper = 42.0
-[objective]
-minimize = "rms(a1)"
-[[constraint]]
-measure = "std(travel)"
-upper = 0.004
-[algorithm]
-{algorithm}
-"""
+    """The ride problem shared with tests/optimize_fmu.rs, with its [algorithm] lines."""
+    text = (ROOT / "tests" / "data" / "optimize_ride.toml").read_text()
+    text = text.replace("@FMU@", str(fmu)).replace("@STOP@", str(stop)) + algorithm + "\n"
     path = tmp_path / "ride.toml"
     path.write_text(text)
     return path

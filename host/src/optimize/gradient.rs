@@ -154,7 +154,7 @@ pub fn run(
     };
     let constraints: Vec<_> = (0..m).map(constraint).collect();
     let bounds = vec![(0.0, 1.0); n];
-    let status = match method {
+    match method {
         Gradient::Slsqp => {
             let cons: Vec<&dyn slsqp::Func<()>> = constraints
                 .iter()
@@ -200,6 +200,5 @@ pub fn run(
                 Err((status, _, _)) => format!("{status:?}"),
             }
         }
-    };
-    status
+    }
 }

@@ -112,19 +112,7 @@ impl Report {
             self.records.len() as f64 / self.wall.max(1e-9),
             self.status
         );
-        let objective = p
-            .objective
-            .terms
-            .iter()
-            .map(|(w, m)| {
-                if *w == 1.0 {
-                    p.measures[*m].label()
-                } else {
-                    format!("{w}*{}", p.measures[*m].label())
-                }
-            })
-            .collect::<Vec<_>>()
-            .join(" + ");
+        let objective = objective_label(p);
         for (label, r) in [("standard", &self.standard), ("best", &self.best)] {
             let design: Vec<String> = p
                 .design
@@ -152,6 +140,23 @@ impl Report {
         }
         text
     }
+}
+
+/// The objective as text: `rms(a1)`, `0.5*rms(a1) + 2*std(travel)`.
+pub fn objective_label(p: &Problem) -> String {
+    p.objective
+        .terms
+        .iter()
+        .map(|(w, m)| {
+            let label = p.measures[*m].label();
+            if *w == 1.0 {
+                label
+            } else {
+                format!("{w}*{label}")
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" + ")
 }
 
 /// Reads a problem and checks it against its FMU.

@@ -31,6 +31,22 @@ fn failed(e: impl std::fmt::Display, path: &Path) -> String {
     format!("{}: {e}", path.display())
 }
 
+type Chart<'a> = ChartContext<
+    'a,
+    BitMapBackend<'a>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// The series labels in a box.
+fn legend(chart: &mut Chart, path: &Path) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| failed(e, path))
+}
+
 /// Every feasible evaluation's objective (dots) and the best so far (line), against the
 /// evaluation number; `maximize` flips "best".
 pub fn convergence(
@@ -85,12 +101,7 @@ pub fn convergence(
         .map_err(|e| failed(e, path))?
         .label("best so far")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLOURS[1].stroke_width(3)));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| failed(e, path))?;
+    legend(&mut chart, path)?;
     root.present().map_err(|e| failed(e, path))
 }
 
@@ -144,12 +155,7 @@ pub fn histories(
                     PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
                 });
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| failed(e, path))?;
+        legend(&mut chart, path)?;
     }
     root.present().map_err(|e| failed(e, path))
 }

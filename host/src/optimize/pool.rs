@@ -23,11 +23,14 @@ pub trait Evaluator {
     fn workers(&self) -> usize;
 }
 
+/// Input rows on the communication grid (row k at point k).
+pub type Rows = Arc<Vec<Vec<f64>>>;
+
 /// The input rows of each road seed, computed once.
 pub struct InputCache {
     setup: Arc<Setup>,
     pub times: Arc<Vec<f64>>,
-    series: Mutex<HashMap<Option<u64>, Arc<Vec<Vec<f64>>>>>,
+    series: Mutex<HashMap<Option<u64>, Rows>>,
 }
 
 impl InputCache {
@@ -48,7 +51,7 @@ impl InputCache {
         }
     }
 
-    pub fn rows(&self, case: &Case) -> Arc<Vec<Vec<f64>>> {
+    pub fn rows(&self, case: &Case) -> Rows {
         let seed = self.road_seed(case);
         let mut map = self.series.lock().unwrap_or_else(|p| p.into_inner());
         Arc::clone(

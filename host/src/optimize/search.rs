@@ -10,7 +10,8 @@ use super::study::Study;
 use super::worker::Case;
 
 /// The GA settings and Nelder-Mead evaluations per start after `budget` (if any) is applied:
-/// 80 % of it to the GA (whole generations), the rest shared by the refinements.
+/// 80 % of it to the GA (whole generations; all of it for the GA alone), the rest shared by
+/// the refinements.
 pub fn plan(algorithm: &Algorithm) -> (GaSettings, usize) {
     let mut ga = GaSettings {
         population: algorithm.population,
@@ -22,7 +23,12 @@ pub fn plan(algorithm: &Algorithm) -> (GaSettings, usize) {
     let mut nm_each = algorithm.nm_evaluations;
     if let Some(budget) = algorithm.budget {
         let per_generation = ga.population - ga.elite;
-        let ga_share = (0.8 * budget as f64) as usize;
+        let share = if algorithm.method == Method::Ga {
+            1.0
+        } else {
+            0.8
+        };
+        let ga_share = (share * budget as f64) as usize;
         ga.generations = 1 + ga_share.saturating_sub(ga.population) / per_generation.max(1);
         nm_each = budget.saturating_sub(ga.evaluations()) / algorithm.nm_starts.max(1);
     }
@@ -35,7 +41,7 @@ pub fn limit(algorithm: &Algorithm, dim: usize) -> usize {
     let nm = algorithm.nm_starts * nm_each;
     match algorithm.method {
         Method::GaNm => ga.evaluations() + nm,
-        Method::Ga => algorithm.budget.unwrap_or(ga.evaluations()),
+        Method::Ga => ga.evaluations(),
         Method::NelderMead => 1 + algorithm.budget.unwrap_or(algorithm.nm_evaluations),
         Method::Slsqp | Method::Cobyla => algorithm.budget.unwrap_or(30 * (dim + 1)),
         Method::Doe => 1 + algorithm.samples,
@@ -50,13 +56,7 @@ pub fn search(study: &mut Study, algorithm: &Algorithm, seed: u64) -> String {
     let dim = standard.len();
     match algorithm.method {
         Method::GaNm | Method::Ga => {
-            let (mut settings, nm_each) = plan(algorithm);
-            if algorithm.method == Method::Ga {
-                if let Some(budget) = algorithm.budget {
-                    settings.generations = 1 + budget.saturating_sub(settings.population)
-                        / (settings.population - settings.elite).max(1);
-                }
-            }
+            let (settings, nm_each) = plan(algorithm);
             let all = ga::run(study, &mut rng, &settings, vec![standard]);
             if algorithm.method == Method::Ga || study.remaining() == 0 {
                 return format!(

@@ -168,7 +168,7 @@ pub fn run(options: &Table1Options) -> Result<Table1, String> {
     std::fs::write(&csv, text).map_err(|e| format!("{}: {e}", csv.display()))?;
     files.push(csv);
     let seeds_csv = dir.join("table1_seeds.csv");
-    let mut text = format!("configuration,seeds,comfort_rms_mean,handling_pct_mean\n");
+    let mut text = String::from("configuration,seeds,comfort_rms_mean,handling_pct_mean\n");
     let seeds: Vec<String> = UNSEEN_SEEDS.iter().map(|s| s.to_string()).collect();
     for (r, (c, h)) in rows.iter().zip(&unseen) {
         text.push_str(&format!(

@@ -121,19 +121,7 @@ pub struct Worker {
 }
 
 fn set(instance: &Instance, var: &VarRef, value: f64) -> Result<(), HostError> {
-    let vr = [var.vr];
-    let (function, status) = match var.kind {
-        VariableType::Real => ("fmi2SetReal", instance.set_real(&vr, &[value])),
-        VariableType::Integer | VariableType::Enumeration => (
-            "fmi2SetInteger",
-            instance.set_integer(&vr, &[value.round() as i32]),
-        ),
-        VariableType::Boolean => ("fmi2SetBoolean", instance.set_boolean(&vr, &[value != 0.0])),
-        VariableType::String => {
-            return Err(HostError::Invalid(format!("{} is a String", var.name)));
-        }
-    };
-    instance.check(function, status).map_err(|e| match e {
+    crate::simulate::set_typed(instance, var.vr, var.kind, &var.name, value).map_err(|e| match e {
         HostError::Call {
             function,
             status,

@@ -125,7 +125,7 @@ pub fn check(problem: &Problem, md: &ModelDescription) -> Result<Setup, String> 
     let start = problem.start_time.or(experiment.start_time).unwrap_or(0.0);
     let stop = problem.stop_time.or(experiment.stop_time).unwrap_or(1.0);
     let step = problem.step.or(experiment.step_size).unwrap_or(1e-3);
-    if !(stop > start) {
+    if stop.partial_cmp(&start) != Some(std::cmp::Ordering::Greater) {
         return Err(err(
             1,
             format!("stop time {stop} must be after the start time {start}"),
