@@ -31,14 +31,20 @@ def default_binary() -> Path:
     return REPO_ROOT / "target" / "release" / "suspension-fmu"
 
 
-def evaluate_batch(client, fmu_future, setup: dict, cases: list[dict], inputs: dict,
-                   batch_id: int, retries: int = 3) -> list[dict]:
-    """Every case of a batch as one task (`eval-<batch>-<k>`); outcomes in case order."""
+def evaluate_batch(client, shared: dict, cases: list[dict], inputs: dict, batch_id: int,
+                   retries: int = 3) -> list[dict]:
+    """Every case of a batch as one task (`eval-<batch>-<k>`); outcomes in case order.
+
+    `shared` holds the futures of what every task reads (the FMU's bytes, the setup) and the
+    setup itself; `inputs` the futures of the input rows by key. All were scattered to every
+    worker once, so a task carries only its case.
+    """
     from dask.distributed import as_completed
 
+    setup = shared["setup"]
     futures = {}
     for k, case in enumerate(cases):
-        future = client.submit(evaluate_case, fmu_future, setup, case, inputs[case["inputs"]],
+        future = client.submit(evaluate_case, shared["fmu"], shared["setup_future"], case, inputs[case["inputs"]],
                                key=f"eval-{batch_id}-{k}-{time.monotonic_ns()}", pure=False,
                                retries=retries)
         futures[future] = k
@@ -61,19 +67,19 @@ def run(problem: Path, client, binary: Path, extra: list[str], out: Path | None 
         command += ["--out", str(out)]
     command += extra
     process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
-    setup = None
-    fmu_future = None
+    shared: dict = {}
     inputs: dict = {}
     for line in process.stdout:
         message = json.loads(line)
         kind = message["type"]
         if kind == "setup":
-            setup = message
-            fmu_bytes = Path(setup["fmu"]).read_bytes()
-            fmu_future = client.scatter(fmu_bytes, broadcast=True, hash=True)
+            shared = {"setup": message,
+                      "setup_future": client.scatter(message, broadcast=True, hash=False),
+                      "fmu": client.scatter(Path(message["fmu"]).read_bytes(), broadcast=True, hash=True)}
         elif kind == "batch":
-            inputs.update(message["inputs"])
-            outcomes = evaluate_batch(client, fmu_future, setup, message["cases"], inputs, message["id"])
+            for key, rows in message["inputs"].items():
+                inputs[key] = client.scatter(rows, broadcast=True, hash=False)
+            outcomes = evaluate_batch(client, shared, message["cases"], inputs, message["id"])
             process.stdin.write(json.dumps({"type": "results", "id": message["id"], "outcomes": outcomes},
                                            allow_nan=False) + "\n")
             process.stdin.flush()
