@@ -134,9 +134,9 @@ impl<'a> Study<'a> {
         self.progress.finish_and_clear();
     }
 
-    /// Prints a line above the progress bar.
+    /// Prints a line above the progress bar (on stderr: stdout may carry the stdio protocol).
     pub fn say(&self, text: &str) {
-        self.progress.suspend(|| println!("{text}"));
+        self.progress.suspend(|| eprintln!("{text}"));
     }
 
     /// g of the standard design (the penalty's reference).

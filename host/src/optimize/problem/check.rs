@@ -320,6 +320,17 @@ pub fn check(problem: &Problem, md: &ModelDescription) -> Result<Setup, String> 
             record.push(VarRef::of(v));
         }
     }
+    // A seed variable that only initialisation may set rules the snapshot out.
+    let reuse = match &seed_target {
+        Some(SeedTarget::Parameter(v))
+            if md
+                .variable(&v.name)
+                .is_some_and(|v| v.variability != Variability::Tunable) =>
+        {
+            Reuse::Reset
+        }
+        _ => problem.reuse,
+    };
     Ok(Setup {
         fmu: problem.fmu.clone(),
         model_name: model.clone(),
@@ -337,6 +348,6 @@ pub fn check(problem: &Problem, md: &ModelDescription) -> Result<Setup, String> 
         seed_target,
         record,
         time_limit: problem.time_limit,
-        reuse: problem.reuse,
+        reuse,
     })
 }
