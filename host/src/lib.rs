@@ -15,6 +15,7 @@
 //! - [`mbs_cli`]: the `suspension-fmu mbs` subcommands.
 //! - [`cosim`]: SSP 1.0 packages and a co-simulation master (Jacobi, Gauss-Seidel) for
 //!   systems of FMUs.
+//! - [`optimize`]: the optimisation layer over any FMU (`suspension-fmu optimize`).
 //!
 //! The host modules are not specific to the models of this project; [`pack`], [`mbs_cli`] and
 //! [`cosim::project`] are. `unsafe` is denied except in the modules that call through C function pointers or
@@ -33,6 +34,7 @@ pub mod fmu;
 #[allow(unsafe_code)]
 pub mod instance;
 pub mod mbs_cli;
+pub mod optimize;
 pub mod pack;
 pub mod simulate;
 pub mod uri;

@@ -8,6 +8,11 @@
 //! - `suspension-fmu cosim <file.ssp>`: runs an SSP system with the co-simulation master.
 //! - `suspension-fmu ssp <system.json>`: packs a system description into an SSP file.
 //! - `suspension-fmu mbs run <file>`: simulates a mechanism file.
+//! - `suspension-fmu optimize <problem.toml>`: optimises FMU parameters (see `problems/`).
+//!
+//! The main job also runs Table 1 of Optimization of mechatronic systems: application to a
+//! modern car equipped with a semi-active suspension when `fmu/SemiActiveCar.fmu` exists,
+//! with a small budget (`--budget` for longer runs).
 #![deny(unsafe_code)]
 
 use clap::{Parser, Subcommand};
@@ -22,6 +27,10 @@ use std::path::PathBuf;
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// Main job: evaluations of each Table 1 optimisation (default: a budget that keeps the
+    /// main job under 2 minutes on 2 cores).
+    #[arg(long)]
+    budget: Option<usize>,
 }
 
 #[derive(Subcommand)]
@@ -61,6 +70,9 @@ enum Command {
     Cosim(suspension_fmu_host::cosim::cli::CosimArgs),
     /// Pack a system description (JSON) and the FMUs it names into an SSP 1.0 file.
     Ssp(suspension_fmu_host::cosim::cli::SspArgs),
+    /// Optimise FMU parameters: GA + Nelder-Mead, SLSQP, COBYLA, DOE or Monte-Carlo over any
+    /// FMU, by variable names (problem file format: problems/README.md).
+    Optimize(suspension_fmu_host::optimize::cli::OptimizeArgs),
     /// Multibody engine: simulate mechanism files.
     Mbs {
         #[command(subcommand)]
@@ -183,8 +195,10 @@ fn main() {
         Some(Command::Cosim(args)) => suspension_fmu_host::cosim::cli::cosim(args),
         Some(Command::Ssp(args)) => suspension_fmu_host::cosim::cli::ssp(args),
         Some(Command::Mbs { command }) => suspension_fmu_host::mbs_cli::execute(command),
+        Some(Command::Optimize(args)) => suspension_fmu_host::optimize::cli::execute(&args),
         None => pack(std::path::Path::new("fmu"), None)
-            .and_then(|fmus| run_defaults(&fmus, std::path::Path::new("results"))),
+            .and_then(|fmus| run_defaults(&fmus, std::path::Path::new("results")))
+            .and_then(|()| suspension_fmu_host::optimize::cli::main_job_table1(cli.budget)),
     };
     if let Err(message) = result {
         eprintln!("error: {message}");
