@@ -8,9 +8,10 @@
 //! Writes `results/table1.csv` (`configuration,comfort_rms,handling_pct`), the evaluations
 //! and best designs of both optimisations, `results/table1_seeds.csv` (the four
 //! configurations on road seeds the optimisation did not see) and the figures
-//! `table1_comfort.png` and `table1_handling.png` (the running comfort and handling
-//! measures of the four configurations over the run, like the paper's Figs. 7 and 9) and
-//! `table1_bars.png`.
+//! `table1_comfort.png` (the body-corner accelerations of the four configurations over the
+//! run, like the paper's Fig. 7), `table1_handling.png` (each wheel's dynamic-to-static ground
+//! force ratio, like its Fig. 9), `table1_bars.png`, and each configuration's time histories
+//! as `table1_<configuration>_history.csv`.
 
 use super::pool::{Evaluator, InputCache, ThreadPool};
 use super::problem::check::{Setup, VarRef};
@@ -23,8 +24,25 @@ use suspension_fmu::model_description::VariableType;
 /// The outputs Table 1 reads (final values) and the figures draw.
 const COMFORT: &str = "f_comfort";
 const HANDLING: &str = "f_handling";
-const FIG7: [&str; 3] = ["f_comfort", "a_wk_rms", "travel_rms"];
-const FIG9: [&str; 2] = ["f_handling", "tyre_load_rms"];
+/// The paper's Fig. 7: the vertical accelerations of the four body corners (and the running
+/// comfort measure).
+const FIG7: [&str; 5] = [
+    "a_body_FL",
+    "a_body_FR",
+    "a_body_RL",
+    "a_body_RR",
+    "f_comfort",
+];
+/// The paper's Fig. 9: the ratio of each wheel's dynamic to static ground force (derived from
+/// these tyre forces, the static one being the force at the start: the car starts in static
+/// equilibrium) and the running handling measure.
+const FIG9: [&str; 5] = [
+    "F_tyre_FL",
+    "F_tyre_FR",
+    "F_tyre_RL",
+    "F_tyre_RR",
+    "f_handling",
+];
 /// Road seeds for the check on roads the optimisation did not see.
 const UNSEEN_SEEDS: [f64; 4] = [11.0, 12.0, 13.0, 14.0];
 
@@ -154,7 +172,13 @@ pub fn run(options: &Table1Options) -> Result<Table1, String> {
             comfort: outcomes[0].measures[0],
             handling: outcomes[0].measures[1],
         });
-        histories.push((configuration, record_case(&setup, &cache, &cases[0])?));
+        let mut history = record_case(&setup, &cache, &cases[0])?;
+        add_force_ratios(&mut history)?;
+        let csv = dir.join(format!("table1_{configuration}_history.csv"));
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        history.write_csv(&csv).map_err(|e| e.to_string())?;
+        files.push(csv);
+        histories.push((configuration, history));
     }
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let csv = dir.join("table1.csv");
@@ -194,7 +218,13 @@ pub fn run(options: &Table1Options) -> Result<Table1, String> {
         ),
     ] {
         let path = dir.join(file);
-        let columns: Vec<String> = columns.iter().map(|s| s.to_string()).collect();
+        let columns: Vec<String> = columns
+            .iter()
+            .map(|s| match s.strip_prefix("F_tyre_") {
+                Some(corner) => ratio_column(corner),
+                None => s.to_string(),
+            })
+            .collect();
         plot::histories(&path, title, &columns, &runs)?;
         files.push(path);
     }
@@ -217,6 +247,38 @@ pub fn run(options: &Table1Options) -> Result<Table1, String> {
         files,
         wall: started.elapsed().as_secs_f64(),
     })
+}
+
+/// The name of the derived column of a wheel's dynamic-to-static ground force ratio.
+fn ratio_column(corner: &str) -> String {
+    format!("F_dynamic/F_static_{corner} [%]")
+}
+
+/// Appends, per wheel, 100 F_tyre(t) / F_tyre(0) (the static force: the run starts in static
+/// equilibrium), the quantity of the paper's eq. 7 and Fig. 9.
+fn add_force_ratios(table: &mut crate::simulate::Table) -> Result<(), String> {
+    let mut forces = Vec::new();
+    for name in &FIG9[..4] {
+        let index = table
+            .columns
+            .iter()
+            .position(|c| c == name)
+            .ok_or_else(|| format!("the recorded history has no `{name}`"))?;
+        let initial = table.rows.first().map_or(f64::NAN, |r| r[index]);
+        if !(initial > 0.0) {
+            return Err(format!(
+                "{name} at the start is {initial} N, not a static load"
+            ));
+        }
+        forces.push((index, initial));
+        table.columns.push(ratio_column(&name["F_tyre_".len()..]));
+    }
+    for row in &mut table.rows {
+        for &(index, initial) in &forces {
+            row.push(100.0 * row[index] / initial);
+        }
+    }
+    Ok(())
 }
 
 /// The table as printed.
