@@ -265,7 +265,7 @@ fn add_force_ratios(table: &mut crate::simulate::Table) -> Result<(), String> {
             .position(|c| c == name)
             .ok_or_else(|| format!("the recorded history has no `{name}`"))?;
         let initial = table.rows.first().map_or(f64::NAN, |r| r[index]);
-        if !(initial > 0.0) {
+        if initial.is_nan() || initial <= 0.0 {
             return Err(format!(
                 "{name} at the start is {initial} N, not a static load"
             ));
