@@ -242,10 +242,13 @@ impl WhiteNoiseRoad {
     }
 
     /// (z, z', z'') at the start `t` of a step of length `step`, on the noise interval that
-    /// holds the step's midpoint. z'' jumps at the nodes; where a step starts on a node, a
-    /// time one rounding error early or late must not pick the other interval's z''.
+    /// holds the step's first moments (up to half a step or half an interval later, whichever
+    /// comes first). z'' jumps at the nodes; where a step starts on a node, a time one
+    /// rounding error early or late must not pick the other interval's z''. A step longer than
+    /// the interval starts on its own interval: the solution is never extrapolated by more
+    /// than half an interval.
     pub fn eval_over(&self, t: f64, step: f64) -> [[f64; 3]; 4] {
-        self.eval_in(t, t + 0.5 * step)
+        self.eval_in(t, t + 0.5 * step.clamp(0.0, self.interval))
     }
 
     /// (z, z', z'') at `t` on the interval that holds `t_interval` (the solution of an

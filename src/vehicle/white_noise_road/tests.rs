@@ -192,6 +192,10 @@ fn a_step_that_starts_on_a_node_holds_the_same_curvature_whatever_the_rounding_o
             assert!((h[0] - r[0]).abs() < 1e-15 && (h[1] - r[1]).abs() < 1e-12);
         }
     }
+    // A long step that starts just after a node stays on that node's interval.
+    let long = road.eval_over(node + 1e-6, 0.5);
+    let plain = road.eval(node + 1e-6);
+    assert!((0..4).all(|j| (long[j][2] - plain[j][2]).abs() < 1e-9 * plain[j][2].abs().max(1.0)));
     // The plain evaluation one rounding error early is on the interval before, whose z'' differs.
     let before = road.eval(early);
     assert!((0..4).any(|j| (before[j][2] - reference[j][2]).abs() > 1.0));
