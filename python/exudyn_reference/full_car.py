@@ -222,7 +222,9 @@ def simulate_full_car(roads: dict, t_out, h: float = VALIDATION_STEP,
                       newton: tuple = VALIDATION_NEWTON, rho: float = SPECTRAL_RADIUS) -> dict:
     """Run the car on four road time histories; return the signals on the grid ``t_out``.
 
-    ``roads``: corner -> (t, z, dz) arrays on a uniform grid covering [0, t_out[-1]].
+    ``roads``: corner -> (t, z, dz) arrays on a uniform grid covering [0, t_out[-1]]
+    (interpolated by cubic Hermite polynomials), or a road object with ``scalar(t) -> (z, dz)``
+    (e.g. ``car_fmu.HeldRoad``, the road as the car FMUs hold it).
     ``t_out``: increasing output times in [0, t_end]; t_end = t_out[-1] must be a whole number
     of steps h. The run starts at the static equilibrium on the road heights at t = 0 (the file's
     ``initial.static_equilibrium``; the design position for a flat start) with zero velocity.
@@ -237,7 +239,8 @@ def simulate_full_car(roads: dict, t_out, h: float = VALIDATION_STEP,
         raise ValueError(f"the last output time {t_end} is not a whole number of steps {h}")
     if t_out[0] < 0 or np.any(np.diff(t_out) <= 0):
         raise ValueError("output times must increase from t >= 0")
-    tables = {c: HermiteRoad(*roads[c], name=f"{c}.z_road") for c in CORNERS}
+    tables = {c: roads[c] if hasattr(roads[c], "scalar") else
+              HermiteRoad(*roads[c], name=f"{c}.z_road") for c in CORNERS}
     model = build_full_car({c: tables[c].scalar for c in CORNERS})
     if model.mech.static_equilibrium:
         solve_static(model, 0.0)

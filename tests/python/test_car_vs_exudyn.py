@@ -1,0 +1,120 @@
+"""The CarPlant FMU against the independent Exudyn model of the same car (issue 10, item 8).
+
+CarPlant (through fmpy at its defaults: 1 ms communication step, the engine's RK4 with 1 ms
+internal steps) runs with ``damper_model`` 0 (the linear dampers of the mechanism file), the
+passive currents of its inputs' start values (no effect on linear dampers) and its embedded road
+(the filtered white noise of "Optimization of mechatronic systems: application to a modern car
+equipped with a semi-active suspension", 4.2 cm peak). The Exudyn model is
+``python/exudyn_reference/full_car.py``, built from ``mechanisms/full_car.json`` (the same model
+``bench/car_vs_exudyn.py`` times): 13 bodies, the same joints, coil springs, linear dampers,
+anti-roll bars and tyres, generalised-alpha at its validation step (0.25 ms, Newton to 1e-10).
+
+The same road: Exudyn's tyre functions evaluate the road exactly as the FMU holds it over each
+communication step (``car_fmu.HeldRoad``: the Taylor polynomial of the embedded generator at
+the step's start, taken from the FourPosterRoad FMU, which plays the same generator).
+
+Errors are RMS(FMU - Exudyn) / RMS(Exudyn signal), the tyre forces' signal being their dynamic
+part (force minus static load; with the static load in it the ratio would be ~10x smaller and
+say nothing). 4 s of the road: the first 4 s of the 12 s run, past the road's build-up (the
+first-order road model's time constant is 0.7 s) and five periods of the slowest body mode
+(1.2 Hz); Exudyn needs ~2-5 s per simulated second at 0.25 ms, so the whole module stays near
+20 s.
+
+Run:  <venv>/bin/python -m pytest tests/python/test_car_vs_exudyn.py -v -s
+"""
+from __future__ import annotations
+
+import sys
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "python"))
+
+from exudyn_reference import car_fmu as cf  # noqa: E402
+from exudyn_reference import full_car as fc  # noqa: E402
+
+T_END = 4.0
+#: the issue's limit for the body accelerations and the tyre forces
+RMS_LIMIT = 0.01
+#: The car's design loads from its specification (1850 kg, 55 % on the front axle, g = 9.81).
+DESIGN_LOAD = {"FL": 4990.8375, "FR": 4990.8375, "RL": 4083.4125, "RR": 4083.4125}
+#: Both models solve the static equilibrium of the same file with Newton to round-off (the
+#: engine's static solve; Exudyn's SolveStatic to 1e-12); the residual forces are ~1e-8 N.
+STATIC_LOAD_TOLERANCE = 1e-6
+#: The file's free lengths are rounded to 1e-9 m: 1e-9 m x 250 kN/m tyre stiffness = 2.5e-4 N
+#: against the exact design loads.
+DESIGN_LOAD_TOLERANCE = 1e-3
+SIGNALS = cf.BODY_ACCELERATIONS + cf.TYRE_FORCES + cf.CORNER_ACCELERATIONS
+
+
+@lru_cache(maxsize=None)
+def _road():
+    return cf.embedded_road(T_END)
+
+
+@lru_cache(maxsize=None)
+def _fmu():
+    return cf.run_car_fmu("CarPlant", T_END, SIGNALS, {"damper_model": 0})
+
+
+@lru_cache(maxsize=None)
+def _exudyn():
+    road = _road()
+    return fc.simulate_full_car(road.held(), road.time)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _fmus_present():
+    for model in ("CarPlant", "FourPosterRoad"):
+        if not cf.fmu_path(model).is_file():
+            pytest.fail(f"{cf.fmu_path(model)} is missing: run `cargo run --release -- pack`")
+
+
+def test_static_wheel_loads_equal():
+    """At t = 0 both cars rest in the static equilibrium of the file on the flat start of the
+    road: the same four tyre loads, which are the design loads."""
+    fmu, ex = _fmu(), _exudyn()
+    for c, design in DESIGN_LOAD.items():
+        f, e = float(fmu[f"F_tyre_{c}"][0]), float(ex[f"F_tyre_{c}"][0])
+        print(f"\n{c}: FMU {f:.9f} N, Exudyn {e:.9f} N, difference {f - e:+.2e} N, "
+              f"design {design} N", end="")
+        assert f == pytest.approx(e, abs=STATIC_LOAD_TOLERANCE), c
+        assert f == pytest.approx(design, abs=DESIGN_LOAD_TOLERANCE), c
+
+
+def test_body_accelerations_and_tyre_forces_within_one_percent_rms():
+    """Heave, pitch and roll accelerations of the chassis and the four vertical tyre forces
+    (and, printed, the corner accelerations a_body_*): RMS error below 1 % of the signal's RMS
+    on 4 s of the embedded road."""
+    road = _road()
+    assert np.abs(road.z).max() > 0.01, "the road must excite the car"
+    fmu, ex = _fmu(), _exudyn()
+    assert np.allclose(fmu["time"], road.time, atol=1e-12)
+    static = {n: DESIGN_LOAD[n[-2:]] for n in cf.TYRE_FORCES}
+    errors = cf.relative_errors(fmu, ex, SIGNALS, static)
+    print(f"\nCarPlant (1 ms) vs Exudyn (generalised-alpha {fc.VALIDATION_STEP * 1e3:g} ms, "
+          f"SolveDynamic {ex['wall_time']:.1f} s), {T_END:g} s of the embedded road:")
+    for n, e in errors.items():
+        rms = np.sqrt(np.mean((ex[cf.EXUDYN_SIGNAL[n]] - static.get(n, 0.0)) ** 2))
+        print(f"  {n:20s} {100 * e:.4f} % of RMS {rms:.4g}")
+    for n in cf.BODY_ACCELERATIONS + cf.TYRE_FORCES:
+        assert errors[n] < RMS_LIMIT, n
+
+
+def test_held_road_curvature_is_converged():
+    """The curvature Exudyn's road hold uses, recovered from FourPosterRoad's rate samples
+    inside each step, does not change when the samples and the fit are refined (8 samples and
+    degree 6 against 16 and degree 8): the hold is the FMU's to ~1e-9 of its curvature."""
+    coarse = _road()
+    fine = cf.embedded_road(1.0, fine=16, degree=8)
+    n = fine.z.shape[1]
+    scale = np.abs(fine.ddz).max()
+    change = np.abs(coarse.ddz[:, :n - 1] - fine.ddz[:, :n - 1]).max() / scale
+    print(f"\ncurvature change, 8 -> 16 samples per step: {change:.1e} of max |ddz| {scale:.3g} m/s2")
+    assert scale > 10.0
+    assert change < 1e-7
+    assert np.array_equal(coarse.z[:, :n], fine.z) and np.array_equal(coarse.dz[:, :n], fine.dz)
