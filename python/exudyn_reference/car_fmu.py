@@ -45,11 +45,15 @@ def fmu_path(model: str) -> Path:
 
 @dataclass
 class EmbeddedRoad:
-    """The embedded road at the communication points t_k = k dt: arrays of shape (4, n + 1)."""
+    """The embedded road at the communication points t_k = k dt: arrays of shape (4, n + 1);
+    and the generator's samples ``fine`` times per step (z, dz: exact and continuous)."""
     dt: float
     z: np.ndarray
     dz: np.ndarray
     ddz: np.ndarray
+    fine_time: np.ndarray
+    fine_z: np.ndarray
+    fine_dz: np.ndarray
 
     @property
     def time(self) -> np.ndarray:
@@ -58,6 +62,15 @@ class EmbeddedRoad:
     def held(self) -> dict:
         """corner -> HeldRoad (the FMUs' road hold)."""
         return {c: HeldRoad(self.dt, self.z[i], self.dz[i], self.ddz[i])
+                for i, c in enumerate(CORNERS)}
+
+    def exact(self) -> dict:
+        """corner -> the generator's road itself: cubic Hermite interpolation of the fine samples
+        (continuous in z and dz like the generator, whose curvature jumps only at the steps'
+        nodes, which are samples: within ~1e-12 m of it)."""
+        from .road import HermiteRoad
+
+        return {c: HermiteRoad(self.fine_time, self.fine_z[i], self.fine_dz[i], name=c)
                 for i, c in enumerate(CORNERS)}
 
 
@@ -86,7 +99,8 @@ def embedded_road(t_end: float, dt: float = 1e-3, fine: int = 8, degree: int = 6
         steps = np.lib.stride_tricks.sliding_window_view(dz[i], fine + 1)[::fine]
         ddz[i, :n] = steps @ fit / dt
     ddz[:, n] = ddz[:, n - 1]
-    return EmbeddedRoad(dt=dt, z=z[:, ::fine], dz=dz[:, ::fine], ddz=ddz)
+    return EmbeddedRoad(dt=dt, z=z[:, ::fine], dz=dz[:, ::fine], ddz=ddz,
+                        fine_time=np.asarray(res["time"]), fine_z=z, fine_dz=dz)
 
 
 class HeldRoad:

@@ -50,6 +50,8 @@ VALIDATION_NEWTON = REFERENCE_NEWTON
 CORNER_SIGNALS = ("a_body", "v_rattle", "rattle", "F_tyre")
 BODY_SIGNALS = tuple(f"{n}{d}" for n in ("heave", "roll", "pitch") for d in ("", "_dot", "_ddot"))
 SIGNALS = tuple(f"{s}_{c}" for s in CORNER_SIGNALS for c in CORNERS) + BODY_SIGNALS
+#: Exudyn's linear solvers for ``simulate_full_car`` (equally fast on this car within the noise)
+LINEAR_SOLVERS = {"dense": exu.LinearSolverType.EXUdense, "sparse": exu.LinearSolverType.EigenSparse}
 #: chassis node coordinate index of each body signal
 BODY_COORDINATE = {"heave": 2, "roll": 3, "pitch": 4}
 
@@ -219,7 +221,8 @@ def modes(model: FullCarModel | None = None) -> list[Mode]:
 
 
 def simulate_full_car(roads: dict, t_out, h: float = VALIDATION_STEP,
-                      newton: tuple = VALIDATION_NEWTON, rho: float = SPECTRAL_RADIUS) -> dict:
+                      newton: tuple = VALIDATION_NEWTON, rho: float = SPECTRAL_RADIUS,
+                      linear_solver: str = "dense") -> dict:
     """Run the car on four road time histories; return the signals on the grid ``t_out``.
 
     ``roads``: corner -> (t, z, dz) arrays on a uniform grid covering [0, t_out[-1]]
@@ -228,7 +231,8 @@ def simulate_full_car(roads: dict, t_out, h: float = VALIDATION_STEP,
     ``t_out``: increasing output times in [0, t_end]; t_end = t_out[-1] must be a whole number
     of steps h. The run starts at the static equilibrium on the road heights at t = 0 (the file's
     ``initial.static_equilibrium``; the design position for a flat start) with zero velocity.
-    Returns {'time', SIGNALS..., 'wall_time' (SolveDynamic only)}."""
+    ``linear_solver``: ``"dense"`` (Exudyn's EXUdense) or ``"sparse"`` (EigenSparse).
+    Returns {'time', SIGNALS..., 'wall_time' and 'cpu_time' (of SolveDynamic only)}."""
     t_out = np.asarray(t_out, float)
     missing = set(CORNERS) - set(roads)
     if missing:
@@ -245,13 +249,14 @@ def simulate_full_car(roads: dict, t_out, h: float = VALIDATION_STEP,
     if model.mech.static_equilibrium:
         solve_static(model, 0.0)
     ss = solver_settings(t_end, h, h, rho, newton=newton)
-    t0 = _time.perf_counter()
+    ss.linearSolverType = LINEAR_SOLVERS[linear_solver]
+    t0, c0 = _time.perf_counter(), _time.process_time()
     ok = model.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
-    wall = _time.perf_counter() - t0
+    wall, cpu = _time.perf_counter() - t0, _time.process_time() - c0
     if not ok:
         raise RuntimeError("Exudyn dynamic solver failed")
     out = collect(model, t_out)
-    out["wall_time"] = wall
+    out["wall_time"], out["cpu_time"] = wall, cpu
     return out
 
 
