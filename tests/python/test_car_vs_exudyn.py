@@ -13,6 +13,11 @@ The same road: Exudyn's tyre functions evaluate the road exactly as the FMU hold
 communication step (``car_fmu.HeldRoad``: the Taylor polynomial of the embedded generator at
 the step's start, taken from the FourPosterRoad FMU, which plays the same generator).
 
+What remains (0.016-0.023 % on every signal) is Exudyn's step error: its difference from the FMU
+halves with each halving of its step down to 0.03 ms (first order on this road, whose held
+height and rate jump at every 1 ms node; see python/exudyn_reference/README.md), while the FMU's
+own integration error at 1 ms is 7e-7 of the accelerations.
+
 Errors are RMS(FMU - Exudyn) / RMS(Exudyn signal), the tyre forces' signal being their dynamic
 part (force minus static load; with the static load in it the ratio would be ~10x smaller and
 say nothing). 4 s of the road: the first 4 s of the 12 s run, past the road's build-up (the
