@@ -54,6 +54,10 @@ STATIC_LOAD_TOLERANCE = 1e-6
 #: against the exact design loads.
 DESIGN_LOAD_TOLERANCE = 1e-3
 SIGNALS = cf.BODY_ACCELERATIONS + cf.TYRE_FORCES + cf.CORNER_ACCELERATIONS
+#: What remains at Exudyn's validation step is its step error (measured 0.016-0.023 %); 5x that
+#: still fails a 10 % change of an anti-roll bar's rate (0.5 % in roll acceleration), 2 % of one
+#: damper's coefficient or 20 % of one tyre's damping (measured with Exudyn's model so changed).
+AGREEMENT = 1e-3
 
 
 @lru_cache(maxsize=None)
@@ -108,6 +112,28 @@ def test_body_accelerations_and_tyre_forces_within_one_percent_rms():
         print(f"  {n:20s} {100 * e:.4f} % of RMS {rms:.4g}")
     for n in cf.BODY_ACCELERATIONS + cf.TYRE_FORCES:
         assert errors[n] < RMS_LIMIT, n
+
+
+def test_the_remaining_difference_is_exudyns_step_error():
+    """Every signal agrees within 0.1 % (5x the measured difference), and the difference is
+    Exudyn's: over the first second Exudyn at twice its step (0.5 ms) differs from the FMU twice
+    as much (first order on the held road; the FMU's own integration error is 7e-7)."""
+    fmu, ex = _fmu(), _exudyn()
+    static = {n: DESIGN_LOAD[n[-2:]] for n in cf.TYRE_FORCES}
+    errors = cf.relative_errors(fmu, ex, SIGNALS, static)
+    worst = max(errors, key=errors.get)
+    assert errors[worst] < AGREEMENT, worst
+    road, n = _road(), int(round(1.0 / _road().dt)) + 1
+    coarse = fc.simulate_full_car(road.held(), road.time[:n], h=2 * fc.VALIDATION_STEP)
+    first = {k: np.asarray(fmu[k])[:n] for k in SIGNALS}
+    fine = {k: np.asarray(ex[k])[:n] for k in fc.SIGNALS}
+    ratio = {k: cf.relative_errors(first, coarse, [k])[k] / cf.relative_errors(first, fine, [k])[k]
+             for k in cf.BODY_ACCELERATIONS}
+    print(f"\nlargest difference {worst} {100 * errors[worst]:.4f} %; first second, Exudyn at "
+          f"{2e3 * fc.VALIDATION_STEP:g} ms against {1e3 * fc.VALIDATION_STEP:g} ms: "
+          + ", ".join(f"{k} {r:.2f}x" for k, r in ratio.items()))
+    for k, r in ratio.items():
+        assert 1.6 < r < 2.6, k
 
 
 def test_held_road_curvature_is_converged():
