@@ -55,8 +55,9 @@ STATIC_LOAD_TOLERANCE = 1e-6
 DESIGN_LOAD_TOLERANCE = 1e-3
 SIGNALS = cf.BODY_ACCELERATIONS + cf.TYRE_FORCES + cf.CORNER_ACCELERATIONS
 #: What remains at Exudyn's validation step is its step error (measured 0.016-0.023 %); 5x that
-#: still fails a 10 % change of an anti-roll bar's rate (0.5 % in roll acceleration), 2 % of one
-#: damper's coefficient or 20 % of one tyre's damping (measured with Exudyn's model so changed).
+#: still fails small modelling differences (2 s, Exudyn's model changed: the rear bar's rate
+#: +10 % gives 0.51 % in roll acceleration, one damper +5 % 2.0 % in heave acceleration, one
+#: tyre's damping +20 % 1.3 % of its force).
 AGREEMENT = 1e-3
 
 
