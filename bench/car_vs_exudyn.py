@@ -8,20 +8,25 @@ application to a modern car equipped with a semi-active suspension", 4.2 cm peak
   fmi2DoStep per 1 ms communication step; each doStep timed, wall and CPU, outputs read
   outside the timed call):
   - SemiActiveCar, the closed loop: map dampers (damper_model 1) and the standard controller
-    (the defaults), and the same with the hydraulic dampers (damper_model 2);
+    (the defaults), the same with internal steps of 0.5 ms (max_step), and with the hydraulic
+    dampers (damper_model 2);
   - CarPlant passive with linear dampers (damper_model 0): the like-for-like model of Exudyn's;
 * the Exudyn model of ``python/exudyn_reference/full_car.py`` (the one the item-8 test
   compares; linear dampers), generalised-alpha at the steps ``--steps`` with Exudyn's default
   Newton settings (modified Newton, 1e-8 / 1e-10) and each linear solver of ``--solvers``;
-  its tyre user functions see the road exactly as the FMUs hold it (``car_fmu.HeldRoad``).
-  Timed: SolveDynamic, wall and CPU. Full Newton (a Jacobian per iteration) and a Jacobian
-  update per step cost 7-10x more at the same accuracy; index-2 Newmark was slower: not run.
+  its tyre user functions read the generator's exact road (``--road exact``, the default:
+  FourPosterRoad sampled at 1/8 ms, cubic Hermite) or the road as the FMUs hold it over each
+  1 ms step (``--road held``, ``car_fmu.HeldRoad``: the item-8 test's). Timed: SolveDynamic,
+  wall and CPU. Full Newton (a Jacobian per iteration) and a Jacobian update per step cost
+  7-11x more at the same accuracy, index-2 Newmark 1.6x: not run.
 
 Accuracy, the largest RMS error of the body accelerations (heave, pitch, roll and the four
 corner accelerations a_body_*) relative to their RMS:
 * Exudyn and CarPlant against a converged reference: the Richardson extrapolation of Exudyn at
-  ``--reference-step`` and half of it with Newton to 1e-10 (second order: the error quarters with
-  each halving). CarPlant at max_step = 1/8 ms is shown against it too;
+  ``--reference-step`` and half of it with Newton to 1e-10 on the same road (on the exact road
+  second order: the error quarters with each halving; on the held road, which jumps at every
+  node, first order). CarPlant at max_step = 1/8 ms is shown against it too: on the exact road
+  CarPlant's error is its road hold, not its integration;
 * SemiActiveCar (its map dampers and controller have no Exudyn counterpart) against itself with
   internal steps of 1/8 ms (max_step; the controller still samples at 1 ms, as in any run).
 From Exudyn's errors at its steps (a power law) the script finds the step at which Exudyn's
