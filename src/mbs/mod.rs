@@ -58,6 +58,7 @@ pub mod body;
 pub mod dense;
 pub mod file;
 pub mod force;
+pub mod hub;
 pub mod integrator;
 pub mod joint;
 pub mod linear;

@@ -356,8 +356,18 @@ impl System {
                 }
             }
         }
-        let (factor, schur_blocks) =
-            schur::SchurFactor::new(&joint_rows, &adjacent, Settings::default().rank_tolerance);
+        let joint_bodies: Vec<_> = mechanism
+            .joints
+            .iter()
+            .map(|j| (j.marker1.body.index(), j.marker2.body.index()))
+            .collect();
+        let (factor, schur_blocks) = schur::SchurFactor::new(
+            n,
+            &joint_bodies,
+            &joint_rows,
+            &adjacent,
+            Settings::default().rank_tolerance,
+        );
         let state = SystemState::new(
             BodyStates::new(mechanism.initial),
             Inputs::new(mechanism.inputs),

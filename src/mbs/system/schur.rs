@@ -1,8 +1,11 @@
 //! The constraint solve: S = Φ_q M⁻¹ Φ_qᵀ built from the sparse constraint rows, factorised by
-//! the rank-revealing pivoted Cholesky of [`crate::mbs::dense`], and solved directly or refined
-//! with exact matrix-free products when the factorisation belongs to a nearby state.
-use super::{System, dot6};
+//! the rank-revealing pivoted Cholesky of [`crate::mbs::dense`] (small mechanisms), per branch
+//! of a star-shaped mechanism with its hub last ([`crate::mbs::hub`]) or block-sparse
+//! ([`crate::mbs::sparse`]), and solved directly or refined with exact matrix-free products when
+//! the factorisation belongs to a nearby state.
+use super::{Settings, System, dot6};
 use crate::mbs::dense::PivotedCholesky;
+use crate::mbs::hub::{HubFactor, HubLayout};
 use crate::mbs::sparse::{BlockCholesky, BlockPattern};
 use nalgebra::Vector3;
 use std::sync::Arc;
@@ -23,10 +26,12 @@ pub(crate) struct SchurBlock {
     pub stride_b: usize,
 }
 
-/// The factorisation of S: dense for small mechanisms, block-sparse for large ones.
+/// The factorisation of S: dense for small mechanisms, per branch with the hub last for large
+/// star-shaped ones, block-sparse for other large ones.
 #[derive(Debug)]
 pub(crate) enum SchurFactor {
     Dense(PivotedCholesky),
+    Hub(HubFactor),
     Sparse(BlockCholesky),
 }
 
@@ -34,6 +39,7 @@ impl Clone for SchurFactor {
     fn clone(&self) -> Self {
         match self {
             Self::Dense(f) => Self::Dense(f.clone()),
+            Self::Hub(f) => Self::Hub(f.clone()),
             Self::Sparse(f) => Self::Sparse(f.clone()),
         }
     }
@@ -41,6 +47,7 @@ impl Clone for SchurFactor {
     fn clone_from(&mut self, source: &Self) {
         match (self, source) {
             (Self::Dense(a), Self::Dense(b)) => a.clone_from(b),
+            (Self::Hub(a), Self::Hub(b)) => a.clone_from(b),
             (Self::Sparse(a), Self::Sparse(b)) => a.clone_from(b),
             (this, source) => *this = source.clone(),
         }
@@ -48,9 +55,12 @@ impl Clone for SchurFactor {
 }
 
 impl SchurFactor {
-    /// The factor of S for a mechanism whose joints have the rows `joint_rows`, with `adjacent`
-    /// the pairs of joints that share a moving body, and the storage place of each block.
+    /// The factor of S for a mechanism of `bodies` bodies whose joints connect the bodies
+    /// `joint_bodies` (`None`: the ground) and have the rows `joint_rows`, with `adjacent` the
+    /// pairs of joints that share a moving body, and the storage place of each block.
     pub(crate) fn new(
+        bodies: usize,
+        joint_bodies: &[(Option<usize>, Option<usize>)],
         joint_rows: &[std::ops::Range<usize>],
         adjacent: &[(usize, usize, [bool; 4])],
         rank_tolerance: f64,
@@ -83,6 +93,9 @@ impl SchurFactor {
                 blocks,
             );
         }
+        if let Some(layout) = HubLayout::find(bodies, joint_bodies, joint_rows, DENSE_LIMIT) {
+            return Self::hub(layout, joint_bodies, adjacent, rank_tolerance);
+        }
         let sizes: Vec<(usize, usize)> = joint_rows.iter().map(|r| (r.start, r.len())).collect();
         let pairs: Vec<(usize, usize)> = adjacent.iter().map(|&(a, b, _)| (a, b)).collect();
         let pattern = BlockPattern::new(&sizes, &pairs);
@@ -105,9 +118,59 @@ impl SchurFactor {
         )
     }
 
+    /// The hub factor and its blocks: every pair of joints of one component (as the dense
+    /// kernel, so that the assembly overwrites each block whole), through the bodies other than
+    /// the hub (D); the hub's part U M₀⁻¹ Uᵀ the factor takes from the rows themselves.
+    fn hub(
+        layout: HubLayout,
+        joint_bodies: &[(Option<usize>, Option<usize>)],
+        adjacent: &[(usize, usize, [bool; 4])],
+        rank_tolerance: f64,
+    ) -> (Self, Vec<SchurBlock>) {
+        let nj = joint_bodies.len();
+        let hub = Some(layout.hub());
+        let blocks = (0..nj)
+            .flat_map(|a| (a..nj).map(move |b| (a, b)))
+            .filter(|&(a, b)| layout.same_component(a, b))
+            .map(|(a, b)| {
+                let mut shared = adjacent
+                    .iter()
+                    .find(|p| (p.0, p.1) == (a, b))
+                    .map_or([false; 4], |p| p.2);
+                // Flags 0, 1 share joint a's body 1; flags 2, 3 its body 2.
+                let (a1, a2) = joint_bodies[a];
+                if a1 == hub {
+                    shared[0] = false;
+                    shared[1] = false;
+                }
+                if a2 == hub {
+                    shared[2] = false;
+                    shared[3] = false;
+                }
+                let (offset, stride_a, stride_b) = layout.block_of(a, b);
+                SchurBlock {
+                    joints: (a, b),
+                    shared,
+                    offset,
+                    stride_a,
+                    stride_b,
+                }
+            })
+            .collect();
+        (
+            Self::Hub(HubFactor::new(
+                Arc::new(layout),
+                rank_tolerance,
+                Settings::default().singular_pivot_ratio,
+            )),
+            blocks,
+        )
+    }
+
     pub fn dim(&self) -> usize {
         match self {
             Self::Dense(f) => f.dim(),
+            Self::Hub(f) => f.layout().dim(),
             Self::Sparse(f) => f.pattern().dim(),
         }
     }
@@ -116,6 +179,7 @@ impl SchurFactor {
     pub fn min_ratio(&self) -> f64 {
         match self {
             Self::Dense(f) => f.min_ratio(),
+            Self::Hub(f) => f.min_ratio(),
             Self::Sparse(f) => f.min_ratio(),
         }
     }
@@ -125,6 +189,7 @@ impl SchurFactor {
     fn clear(&mut self) -> &mut [f64] {
         match self {
             Self::Dense(f) => f.matrix_mut(),
+            Self::Hub(f) => f.values_mut(),
             Self::Sparse(f) => {
                 f.clear();
                 f.values_mut()
@@ -135,6 +200,7 @@ impl SchurFactor {
     fn factorize(&mut self) {
         match self {
             Self::Dense(f) => f.factorize(),
+            Self::Hub(f) => f.factorize(),
             Self::Sparse(f) => f.factorize(),
         }
     }
@@ -143,6 +209,7 @@ impl SchurFactor {
     pub(crate) fn solve(&mut self, x: &mut [f64]) {
         match self {
             Self::Dense(f) => f.solve(x),
+            Self::Hub(f) => f.solve(x),
             Self::Sparse(f) => f.solve(x),
         }
     }
@@ -174,6 +241,7 @@ impl System {
             }
         }
         let Self {
+            bodies,
             joint_rows,
             schur_blocks,
             ws,
@@ -212,6 +280,13 @@ impl System {
             }
         }
         let memory = &mut state.memory;
+        if let SchurFactor::Hub(f) = &mut memory.schur {
+            let hub = f.layout().hub();
+            let a = state.bodies.body(hub).rotation();
+            let inertia = a * bodies[hub].inertia * a.transpose();
+            let (mass, inverse) = (bodies[hub].mass, ws.inv_inertia[hub]);
+            f.load_hub(&ws.rows, joint_rows, mass, &inertia, &inverse);
+        }
         memory.schur.factorize();
         ws.stats.factorizations += 1;
         memory.factorized = true;
