@@ -504,20 +504,25 @@ mod tests {
         f.load_hub(&rows, &joint_rows, 3.0, &inertia, &inverse);
         f.factorize();
         assert_eq!(f.fallback_active(), expect_fallback);
-        // The same S densely.
-        let m_inv = f.hub_inverse_mass;
-        let mut dense = PivotedCholesky::new(9, 1e-12);
-        for r in 0..9 {
-            for s in 0..9 {
-                let u = |r: usize| match joints[[0, 0, 0, 1, 1, 2, 2, 2, 2][r]] {
+        // The same S densely, M₀⁻¹ = diag(I / m, J⁻¹).
+        let mut m_inv = Matrix6::zeros();
+        m_inv.fixed_view_mut::<3, 3>(0, 0).fill_diagonal(1.0 / 3.0);
+        m_inv.fixed_view_mut::<3, 3>(3, 3).copy_from(&inverse);
+        let joint_of_row = [0, 0, 0, 1, 1, 2, 2, 2, 2];
+        let u: Vec<Vector6<f64>> = (0..9)
+            .map(|r| {
+                let jac = match joints[joint_of_row[r]] {
                     (Some(0), _) => rows[r].jac1,
                     (_, Some(0)) => rows[r].jac2,
                     _ => [Vector3::zeros(); 2],
                 };
-                let (ur, us) = (u(r), u(s));
-                let ur = Vector6::new(ur[0].x, ur[0].y, ur[0].z, ur[1].x, ur[1].y, ur[1].z);
-                let us = Vector6::new(us[0].x, us[0].y, us[0].z, us[1].x, us[1].y, us[1].z);
-                dense.matrix_mut()[r * 9 + s] = d[r][s] + ur.dot(&(m_inv * us));
+                Vector6::new(jac[0].x, jac[0].y, jac[0].z, jac[1].x, jac[1].y, jac[1].z)
+            })
+            .collect();
+        let mut dense = PivotedCholesky::new(9, 1e-12);
+        for (r, (dr, ur)) in d.iter().zip(&u).enumerate() {
+            for (s, (drs, us)) in dr.iter().zip(&u).enumerate() {
+                dense.matrix_mut()[r * 9 + s] = drs + ur.dot(&(m_inv * us));
             }
         }
         dense.factorize();

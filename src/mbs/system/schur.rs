@@ -31,7 +31,8 @@ pub(crate) struct SchurBlock {
 #[derive(Debug)]
 pub(crate) enum SchurFactor {
     Dense(PivotedCholesky),
-    Hub(HubFactor),
+    /// Boxed: its 6 × 6 matrices would make every factor the hub factor's size.
+    Hub(Box<HubFactor>),
     Sparse(BlockCholesky),
 }
 
@@ -158,11 +159,11 @@ impl SchurFactor {
             })
             .collect();
         (
-            Self::Hub(HubFactor::new(
+            Self::Hub(Box::new(HubFactor::new(
                 Arc::new(layout),
                 rank_tolerance,
                 Settings::default().singular_pivot_ratio,
-            )),
+            ))),
             blocks,
         )
     }
