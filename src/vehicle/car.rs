@@ -115,10 +115,6 @@ impl Car {
     ) -> Result<Self, FileError> {
         let file = mechanism(structure)?;
         let mut system = System::new(file.build_model_with(&super::extensions())?)?;
-        // Refinement of the constraint solves to 1e-6 instead of the engine's 1e-8: a third fewer
-        // sweeps, and the body accelerations move by 2e-7 of their RMS, 200 times less than the
-        // integration error of the 1 ms step against a 10x finer one (4e-5; BENCHMARKS.md).
-        system.settings.refinement_tolerance = 1e-6;
         for &(path, value) in values {
             system.set_parameter_path(path, value)?;
         }
