@@ -183,27 +183,15 @@ pub struct HubFactor {
     fallback_active: bool,
     work: Vec<f64>,
     min_ratio: f64,
+    rel_tol: f64,
     regular_ratio: f64,
 }
 
 impl Clone for HubFactor {
     fn clone(&self) -> Self {
-        Self {
-            layout: Arc::clone(&self.layout),
-            values: self.values.clone(),
-            inverses: self.inverses.clone(),
-            blocks: self.blocks.clone(),
-            coupling: self.coupling.clone(),
-            w: self.w.clone(),
-            hub_mass: self.hub_mass,
-            hub_inverse_mass: self.hub_inverse_mass,
-            capacitance: self.capacitance,
-            fallback: self.fallback.clone(),
-            fallback_active: self.fallback_active,
-            work: self.work.clone(),
-            min_ratio: self.min_ratio,
-            regular_ratio: self.regular_ratio,
-        }
+        let mut copy = Self::new(Arc::clone(&self.layout), self.rel_tol, self.regular_ratio);
+        copy.clone_from(self);
+        copy
     }
     /// Copies what [`Self::solve`] uses (D_c⁻¹, D⁻¹ U, the capacitance; the dense fallback only
     /// while it is active); the factorisation's scratch is only sized. Into a factor of the same
@@ -227,6 +215,7 @@ impl Clone for HubFactor {
         self.values.resize(source.values.len(), 0.0);
         self.work.resize(source.work.len(), 0.0);
         self.min_ratio = source.min_ratio;
+        self.rel_tol = source.rel_tol;
         self.regular_ratio = source.regular_ratio;
     }
 }
@@ -257,6 +246,7 @@ impl HubFactor {
             fallback_active: false,
             work: vec![0.0; padded(largest)],
             min_ratio: 1.0,
+            rel_tol,
             regular_ratio,
             layout,
         }
