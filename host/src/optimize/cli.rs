@@ -122,9 +122,12 @@ pub fn execute(args: &OptimizeArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// Evaluations of the comfort and the handling optimisation in the main job: with a
-/// 12 s run of about 0.3 s, about 50 s of the 2 minutes on 2 cores.
-pub const MAIN_JOB_BUDGET: (usize, usize) = (200, 100);
+/// Evaluations of the comfort and the handling optimisation in the main job. A 12 s run of
+/// SemiActiveCar costs about 0.75 s of one core (measured: 0.94 s per evaluation with one
+/// thread, 1.3 evaluations per second with two on the shared VM), so 110 evaluations and the
+/// 20 runs of the table keep the whole main job near 2 minutes on 2 cores; the problem files'
+/// own budgets (GA 40 x 25 + Nelder-Mead) run with `--budget` or `optimize --table1`.
+pub const MAIN_JOB_BUDGET: (usize, usize) = (70, 40);
 
 /// The main job's Table 1 step (skipped, with a note, when the SemiActiveCar FMU was not packed).
 pub fn main_job_table1(budget: Option<usize>) -> Result<(), String> {
