@@ -136,12 +136,13 @@ fn generate(file: &Path) -> Result<String, String> {
         w,
         "pub static INFO: crate::fmi::ModelInfo = crate::fmi::ModelInfo {{ model_name: MODEL_NAME, model_identifier: {:?}, \
          guid: GUID, xml: include_str!({:?}), variables: &VARIABLES, index_of: variable_index, log_categories: &[{}], \
-         outputs: {}, initial_unknowns: {} }};",
+         outputs: {}, initial_unknowns: {}, provides_directional_derivative: {} }};",
         cs.model_identifier,
         file.display().to_string(),
         categories.join(", "),
         real_unknowns(&md, &md.outputs),
         real_unknowns(&md, &md.initial_unknowns),
+        cs.provides_directional_derivative,
     )
     .ok();
     Ok(code)

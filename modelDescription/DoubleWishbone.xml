@@ -188,8 +188,8 @@
     </ScalarVariable>
     <!-- index 28 -->
     <ScalarVariable name="m1" valueReference="100" causality="parameter" variability="fixed"
-        description="Mass of body 1, chassis quarter">
-      <Real unit="kg" start="420.0" min="1.0" max="5000.0"/>
+        description="Mass of body 1, chassis quarter; at most 1500 kg, a quarter of the heaviest passenger cars (far heavier designs put the static equilibrium beyond the suspension's travel, or at the linkage's dead point, and initialization fails naming that)">
+      <Real unit="kg" start="420.0" min="1.0" max="1500.0"/>
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="m2" valueReference="101" causality="parameter" variability="fixed"
@@ -218,8 +218,8 @@
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="Kt" valueReference="106" causality="parameter" variability="fixed"
-        description="Tyre vertical stiffness">
-      <Real unit="N/m" start="250000.0" min="1.0" max="100000000.0"/>
+        description="Tyre vertical stiffness; at least 10 kN/m (pneumatic tyres are 100 to 400 kN/m; a softer bilateral tyre would sink the car by metres into the road)">
+      <Real unit="N/m" start="250000.0" min="10000.0" max="100000000.0"/>
     </ScalarVariable>
     <!-- index 35 -->
     <ScalarVariable name="Nt" valueReference="107" causality="parameter" variability="fixed"
@@ -228,12 +228,12 @@
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="Ls0" valueReference="108" causality="parameter" variability="fixed"
-        description="Free length of the spring">
-      <Real unit="m" start="0.5419536576057864" min="0.01" max="5.0"/>
+        description="Free length of the spring, 0.3 to 1 m (the spring is 0.453 m long at the design position; a spring outside this range cannot be fitted between S1 and S4 with the car in its travel)">
+      <Real unit="m" start="0.5419536576057864" min="0.3" max="1.0"/>
     </ScalarVariable>
     <!-- index 37 -->
     <ScalarVariable name="max_step" valueReference="109" causality="parameter" variability="fixed"
-        description="Largest internal integration step; a communication step is split into equal substeps no longer than this">
+        description="Largest internal integration step; a communication step is split into equal substeps no longer than this, at most 100000 of them (a longer communication step is refused with fmi2Error)">
       <Real unit="s" start="0.001" min="1e-06" max="0.1"/>
     </ScalarVariable>
     <!-- index 38 -->

@@ -1,6 +1,7 @@
 //! Extraction of an FMU archive into a private temporary directory.
 
 use super::HostError;
+use std::io::Read;
 use std::path::{Component, Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -64,12 +65,24 @@ fn safe_relative_path(name: &str) -> Option<PathBuf> {
     (!out.as_os_str().is_empty()).then_some(out)
 }
 
-/// Extracts every entry of the zip archive `archive` into `into`.
+/// No entry may extract to more than this many bytes (the FMU binaries of this project are a
+/// few MB; a zip bomb stops here).
+pub const MAX_ENTRY_BYTES: u64 = 1 << 30;
+/// All entries together at most.
+pub const MAX_TOTAL_BYTES: u64 = 4 << 30;
+/// `modelDescription.xml` at most (ours are tens of kB).
+pub const MAX_DESCRIPTION_BYTES: u64 = 64 << 20;
+
+/// Extracts every entry of the zip archive `archive` into `into`: plain files and directories
+/// only (a symbolic link is refused, so no later entry can be written through one), each
+/// within [`MAX_ENTRY_BYTES`] ([`MAX_DESCRIPTION_BYTES`] for `modelDescription.xml`), all within
+/// [`MAX_TOTAL_BYTES`].
 pub fn extract(archive: &Path, into: &Path) -> Result<(), HostError> {
     let file = std::fs::File::open(archive)
         .map_err(HostError::io(format!("open {}", archive.display())))?;
     let mut zip = zip::ZipArchive::new(std::io::BufReader::new(file))
         .map_err(|e| HostError::Archive(format!("{}: {e}", archive.display())))?;
+    let mut total = 0u64;
     for index in 0..zip.len() {
         let mut entry = zip.by_index(index).map_err(|e| {
             HostError::Archive(format!("{}: entry {index}: {e}", archive.display()))
@@ -84,6 +97,12 @@ pub fn extract(archive: &Path, into: &Path) -> Result<(), HostError> {
                 )));
             }
         };
+        if entry.is_symlink() {
+            return Err(HostError::Archive(format!(
+                "{}: entry \"{name}\" is a symbolic link, which an FMU has no use for",
+                archive.display()
+            )));
+        }
         let target = into.join(&relative);
         if entry.is_dir() {
             std::fs::create_dir_all(&target)
@@ -96,8 +115,24 @@ pub fn extract(archive: &Path, into: &Path) -> Result<(), HostError> {
         }
         let mut out = std::fs::File::create(&target)
             .map_err(HostError::io(format!("create {}", target.display())))?;
-        std::io::copy(&mut entry, &mut out)
+        let limit = if relative == Path::new("modelDescription.xml") {
+            MAX_DESCRIPTION_BYTES
+        } else {
+            MAX_ENTRY_BYTES
+        }
+        .min(MAX_TOTAL_BYTES - total);
+        // Read one byte past the limit: the sizes in the archive's directory may lie.
+        let written = std::io::copy(&mut (&mut entry).take(limit + 1), &mut out)
             .map_err(HostError::io(format!("extract \"{name}\"")))?;
+        if written > limit {
+            return Err(HostError::Archive(format!(
+                "{}: entry \"{name}\" extracts to more than {limit} bytes (the limit of one entry \
+                 is {MAX_ENTRY_BYTES}, of modelDescription.xml {MAX_DESCRIPTION_BYTES}, of the \
+                 whole archive {MAX_TOTAL_BYTES})",
+                archive.display()
+            )));
+        }
+        total += written;
     }
     Ok(())
 }

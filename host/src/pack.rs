@@ -35,26 +35,49 @@ pub fn pack_all(library: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, String> 
         .collect()
 }
 
-/// Packs one model into `out_dir/<modelIdentifier>.fmu` (written to a temporary name first,
-/// so a reader never sees half an FMU).
+/// Packs one model into `out_dir/<modelIdentifier>.fmu`: written in full to a temporary file
+/// of this process in the same directory, synced, then renamed over the FMU, so a reader (or
+/// an interrupted pack) never sees half an FMU; on failure the temporary file is removed and
+/// an existing FMU is left as it was.
 pub fn pack_model(info: &ModelInfo, library: &Path, out_dir: &Path) -> Result<PathBuf, String> {
     let binary = std::fs::read(library).map_err(|e| format!("{}: {e}", library.display()))?;
     let description =
         ModelDescription::parse(info.xml).map_err(|e| format!("{}: {e}", info.model_name))?;
     std::fs::create_dir_all(out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
     let path = out_dir.join(format!("{}.fmu", info.model_identifier));
-    let partial = out_dir.join(format!(".{}.fmu.partial", info.model_identifier));
+    let partial = out_dir.join(format!(
+        ".{}.fmu.{}.partial",
+        info.model_identifier,
+        std::process::id()
+    ));
+    let written = write_archive(info, &description, &binary, &partial)
+        .and_then(|()| std::fs::rename(&partial, &path).map_err(|e| format!("{}: {e}", path.display())));
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&partial);
+        return Err(e);
+    }
+    Ok(path)
+}
+
+/// The whole FMU archive into `partial`, flushed to the disk.
+fn write_archive(
+    info: &ModelInfo,
+    description: &ModelDescription,
+    binary: &[u8],
+    partial: &Path,
+) -> Result<(), String> {
+    let path = partial;
     let file =
-        std::fs::File::create(&partial).map_err(|e| format!("{}: {e}", partial.display()))?;
+        std::fs::File::create(partial).map_err(|e| format!("{}: {e}", partial.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let options = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
-    let documentation = documentation_html(&description);
+    let documentation = documentation_html(description);
     let entries: [(String, &[u8]); 3] = [
         ("modelDescription.xml".to_string(), info.xml.as_bytes()),
         (
             format!("binaries/linux64/{}.so", info.model_identifier),
-            &binary,
+            binary,
         ),
         (
             "documentation/index.html".to_string(),
@@ -67,10 +90,11 @@ pub fn pack_model(info: &ModelInfo, library: &Path, out_dir: &Path) -> Result<Pa
         zip.write_all(bytes)
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }
-    zip.finish()
+    let file = zip
+        .finish()
         .map_err(|e| format!("{}: {e}", path.display()))?;
-    std::fs::rename(&partial, &path).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(path)
+    file.sync_all()
+        .map_err(|e| format!("{}: {e}", path.display()))
 }
 
 fn escape(text: &str) -> String {

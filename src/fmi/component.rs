@@ -33,6 +33,8 @@ trait DynModel {
     fn initialize(&mut self, start_time: f64, logger: &Logger) -> Result<(), ModelError>;
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepFailure>;
     fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, ModelError>;
+    fn outputs_unavailable(&self) -> Option<String>;
+    fn check_step(&self, step: f64) -> Result<(), String>;
     fn clone_box(&self) -> Box<dyn DynModel>;
     fn save(&self) -> Box<dyn Any + Send>;
     /// Saves into `state` if it is a state of this model type (allocation-free then).
@@ -96,6 +98,12 @@ impl<M: Model> DynModel for ModelBox<M> {
                 function: "fmi2GetDirectionalDerivative",
             }),
         }
+    }
+    fn outputs_unavailable(&self) -> Option<String> {
+        self.0.outputs_unavailable()
+    }
+    fn check_step(&self, step: f64) -> Result<(), String> {
+        self.0.check_step(step)
     }
     fn clone_box(&self) -> Box<dyn DynModel> {
         Box::new(ModelBox(self.0.clone()))
@@ -482,10 +490,25 @@ impl Component {
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> FmiResult {
         self.refresh();
         for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            self.lookup("fmi2GetReal", VariableKind::Real, vr)?;
-            *slot = self.model.get_real(vr).unwrap_or(f64::NAN);
+            let v = self.lookup("fmi2GetReal", VariableKind::Real, vr)?;
+            *slot = self.finite("fmi2GetReal", v.name, self.model.get_real(vr))?;
         }
         Ok(())
+    }
+
+    /// A Real leaves the FMU with fmi2OK only if it is finite; otherwise fmi2Error naming the
+    /// variable and why the model has no value for it.
+    fn finite(&self, function: &str, name: &str, value: Option<f64>) -> FmiResult<f64> {
+        match value {
+            Some(x) if x.is_finite() => Ok(x),
+            _ => Err(FmiError::error(format!(
+                "{function}: \"{name}\" has no finite value in state {}: {}",
+                self.clock.state.name(),
+                self.model
+                    .outputs_unavailable()
+                    .unwrap_or_else(|| "the model could not compute it".to_string())
+            ))),
+        }
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> FmiResult {
@@ -549,6 +572,9 @@ impl Component {
                 end = stop;
             }
         }
+        self.model
+            .check_step(end - now)
+            .map_err(|e| FmiError::error(format!("fmi2DoStep: {e}")))?;
         // No refresh of the outputs first: a model's step depends on its state and inputs only,
         // and it leaves its outputs consistent with the state it reaches.
         match self.model.do_step(now, end - now, &self.logger) {

@@ -89,6 +89,8 @@ pub struct ModelInfo {
     pub outputs: &'static [UnknownInfo],
     /// `ModelStructure/InitialUnknowns`: the unknowns of Initialization Mode.
     pub initial_unknowns: &'static [UnknownInfo],
+    /// `providesDirectionalDerivative`: without it fmi2GetDirectionalDerivative is an error.
+    pub provides_directional_derivative: bool,
 }
 
 /// A Real unknown of the model structure and the Real knowns it depends on, by value reference.
@@ -326,6 +328,20 @@ pub trait Model: Clone + Send + 'static {
     /// The serialized form of a state: everything [`Model::read_state`] needs.
     fn write_state(state: &Self::State, out: &mut StateWriter);
     fn read_state(input: &mut StateReader) -> Result<Self::State, StateError>;
+
+    /// Why the outputs have no value now, if they have none (e.g. no static equilibrium for
+    /// these parameters). The layer names it when a getter meets a non-finite value, which it
+    /// never returns with fmi2OK.
+    fn outputs_unavailable(&self) -> Option<String> {
+        None
+    }
+
+    /// Refuses a communication step of `step` seconds that the model cannot take in bounded
+    /// time (e.g. more internal steps than it allows): fmi2Error, the instance unchanged.
+    fn check_step(&self, step: f64) -> Result<(), String> {
+        let _ = step;
+        Ok(())
+    }
 
     /// The partial derivative d unknown / d known at the current point. The layer asks only
     /// for the pairs the model structure lists as dependencies (an absent list: every known):

@@ -162,6 +162,14 @@ impl Model for CvsaDamper {
     }
 
     fn calculate(&mut self) {
+        if self.map.check().is_err() {
+            // No valve range: no outputs (the getters report why).
+            self.force = f64::NAN;
+            self.power_dissipated = f64::NAN;
+            self.current_applied = f64::NAN;
+            self.current_for_request = f64::NAN;
+            return;
+        }
         let map_force = self.map.force(self.current, self.velocity);
         self.force = map_force + self.stops.force(self.extension);
         self.power_dissipated = map_force * self.velocity;
@@ -172,15 +180,13 @@ impl Model for CvsaDamper {
     }
 
     fn initialize(&mut self, _start_time: f64, _logger: &Logger) -> Result<(), ModelError> {
-        if self.map.current_min >= self.map.current_max {
-            return Err(ModelError::Infeasible {
-                reason: format!(
-                    "current_min ({} A) must be below current_max ({} A)",
-                    self.map.current_min, self.map.current_max
-                ),
-            });
-        }
-        Ok(())
+        self.map
+            .check()
+            .map_err(|reason| ModelError::Infeasible { reason })
+    }
+
+    fn outputs_unavailable(&self) -> Option<String> {
+        self.map.check().err()
     }
 
     /// Quasi-static: the outputs follow the inputs held over the step.
@@ -293,6 +299,8 @@ impl Model for CvsaDamper {
             self.force_request,
         );
         let (map, stops) = (&self.map, &self.stops);
+        map.check()
+            .map_err(|reason| ModelError::Infeasible { reason })?;
         let known = Known::of(known).ok_or(ModelError::Unsupported {
             function: "fmi2GetDirectionalDerivative with respect to an output",
         })?;

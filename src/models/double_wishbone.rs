@@ -33,6 +33,10 @@ pub const BINDINGS: [(Real, &str); 9] = [
     (Real::Nt, "tyre.damping"),
     (Real::Ls0, "spring.free_length"),
 ];
+/// A communication step may take at most this many internal steps (100 s at the default
+/// max_step, some seconds of computing): a longer one is refused, not run for unbounded time.
+const MAX_INTERNAL_STEPS: f64 = 1e5;
+
 /// The Boolean parameter `tyre_liftoff` sets this path (0 / 1).
 pub const LIFTOFF_PATH: &str = "tyre.unilateral";
 
@@ -125,6 +129,7 @@ impl DoubleWishbone {
             }
             Err(e) => {
                 self.car = None;
+                self.outputs = None;
                 self.build_error = Some(format!("no static equilibrium for these parameters: {e}"));
             }
         }
@@ -367,6 +372,26 @@ impl Model for DoubleWishbone {
                 self.get_real(Real::TyreForce)
             )
         });
+        Ok(())
+    }
+
+    fn outputs_unavailable(&self) -> Option<String> {
+        self.outputs.is_none().then(|| {
+            self.build_error
+                .clone()
+                .unwrap_or_else(|| "the quarter car is not built yet".to_string())
+        })
+    }
+
+    fn check_step(&self, step: f64) -> Result<(), String> {
+        let internal_steps = step / self.values.max_step;
+        if internal_steps > MAX_INTERNAL_STEPS {
+            return Err(format!(
+                "a communication step of {step} s needs {internal_steps:.3e} internal steps of \
+                 max_step = {} s, more than the {MAX_INTERNAL_STEPS:e} one step may take",
+                self.values.max_step
+            ));
+        }
         Ok(())
     }
 

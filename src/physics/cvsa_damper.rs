@@ -71,6 +71,19 @@ impl CvsaMap {
         velocity_regularisation: 0.01,
     };
 
+    /// The map is usable only with a current range: i_min < i_max (every other function
+    /// assumes it; [`CvsaMap::saturate`] would panic in `f64::clamp` without it).
+    pub fn check(&self) -> Result<(), String> {
+        if self.current_min < self.current_max {
+            Ok(())
+        } else {
+            Err(format!(
+                "current_min ({} A) must be below current_max ({} A)",
+                self.current_min, self.current_max
+            ))
+        }
+    }
+
     /// The current the valve actually applies.
     pub fn saturate(&self, current: f64) -> f64 {
         current.clamp(self.current_min, self.current_max)
@@ -232,11 +245,14 @@ impl CvsaMap {
     }
 
     /// g⁻¹(F, v): the valve current that realises `force` at `velocity`; the nearest
-    /// achievable current where the force is out of reach, i_min where it is not dissipative.
+    /// achievable current where the force is out of reach, i_min where it is not dissipative
+    /// or where the current changes nothing (equal soft and hard coefficients).
     pub fn current_for_force(&self, force: f64, velocity: f64) -> f64 {
         match self.inverse_u(force, velocity) {
-            Some((u, _)) => self.current_min + self.current_span() * u.clamp(0.0, 1.0),
-            None => self.current_min,
+            Some((u, _)) if !u.is_nan() => {
+                self.current_min + self.current_span() * u.clamp(0.0, 1.0)
+            }
+            _ => self.current_min,
         }
     }
 

@@ -33,6 +33,10 @@ pub const ROAD_INPUT: &str = "road";
 pub const SPRING: &str = "spring";
 pub const DAMPER: &str = "damper";
 pub const TYRE: &str = "tyre";
+/// The static equilibrium of a design must lie within this suspension travel of the design
+/// position [m]: beyond it the linkage nears its dead point in bump (+0.333 m), where the arms
+/// carry the load without the spring, and the model has no bump or rebound stops.
+pub const MAX_STATIC_TRAVEL: f64 = 0.2;
 /// Spring length at the design position |S1 − S4| [m].
 pub const SPRING_DESIGN_LENGTH: f64 = 0.45276925690687087;
 
@@ -216,17 +220,21 @@ fn missing(what: &str) -> FileError {
 
 impl QuarterCar {
     /// Builds the quarter car with the numeric parameters `values` (paths and values) and brings
-    /// it to the static equilibrium with the road at its initial height.
+    /// it to the static equilibrium with the road at its initial height: first that of the
+    /// mechanism file's design, then, by continuation, that of `values` on the same assembly
+    /// branch ([`System::continue_equilibrium`]); a design whose equilibrium that branch does
+    /// not reach is an error naming its parameters.
     pub fn build(
         structure: &QuarterCarStructure,
         values: &[(&str, f64)],
         road: Road,
     ) -> Result<Self, FileError> {
         let file = mechanism(structure, &road)?;
-        let mut system = System::new(file.build_model_with(&super::extensions())?)?;
-        for &(path, value) in values {
-            system.set_parameter_path(path, value)?;
-        }
+        let system = System::new(file.build_model_with(&super::extensions())?)?;
+        let targets = values
+            .iter()
+            .map(|&(path, value)| Ok((system.parameter(path)?, path, value)))
+            .collect::<Result<Vec<_>, MbsError>>()?;
         let find_body = |s: &System, n: &str| s.body_index(n).ok_or_else(|| missing(n));
         let find_force = |s: &System, n: &str| s.force_index(n).ok_or_else(|| missing(n));
         let chassis = find_body(&system, "chassis_quarter")?;
@@ -268,10 +276,31 @@ impl QuarterCar {
             joints,
             design_relative_z,
         };
-        if let Road::External { z0 } = road {
-            car.set_road_hold(z0, 0.0, 0.0);
+        if let Road::External { .. } = road {
+            car.set_road_hold(0.0, 0.0, 0.0);
         }
         car.system.static_equilibrium()?;
+        let (chassis, wheel_centre) = (car.chassis, car.wheel_centre);
+        car.system.continue_equilibrium(&targets, |system| {
+            let s = system.states();
+            let travel = (s.marker_position(&wheel_centre).z - s.body(chassis).position().z)
+                - design_relative_z;
+            if travel.abs() > MAX_STATIC_TRAVEL {
+                Err(format!(
+                    "the static equilibrium lies at {travel:.3} m of suspension travel, beyond \
+                     the ±{MAX_STATIC_TRAVEL} m the spring carries the car through (at +0.333 m \
+                     the linkage reaches its dead point, where the arms carry the load without \
+                     the spring)"
+                ))
+            } else {
+                Ok(())
+            }
+        })?;
+        if let Road::External { z0 } = road {
+            // The road height moves the whole car: the same configuration, raised.
+            car.set_road_hold(z0, 0.0, 0.0);
+            car.system.static_equilibrium()?;
+        }
         Ok(car)
     }
 

@@ -2,6 +2,8 @@
 //! into a state, deterministic input patterns and bitwise trajectories.
 #![allow(dead_code)] // each test file uses a different part
 
+pub mod calling_sequence;
+
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use suspension_fmu::model_description::{Causality, ScalarVariable, Variability, VariableType};
@@ -22,7 +24,7 @@ fn profile_dir() -> PathBuf {
 
 /// The cdylib of the code under test: cargo builds it for the tests into
 /// `target/<profile>/deps/` (it copies it up to `target/<profile>/` only for `cargo build`).
-fn current_cdylib() -> PathBuf {
+pub fn current_cdylib() -> PathBuf {
     let library = profile_dir()
         .join("deps")
         .join(suspension_fmu_host::pack::LIBRARY_FILE);
@@ -257,12 +259,15 @@ pub enum Reachable {
     Instantiated,
     InitializationMode,
     StepComplete,
+    /// After fmi2DoStep returned fmi2Discard.
+    StepFailed,
     Terminated,
     Error,
 }
 
 /// A fresh instance in `state`; `None` if this test knows no way to get this FMU there.
-/// The Error state needs a model-specific recipe (an initialization that must fail).
+/// The Error and StepFailed states need a model-specific recipe (an initialization that must
+/// fail, a step that must be discarded).
 pub fn instance_in(fmu: &Fmu, state: Reachable, name: &str) -> Option<Instance> {
     match state {
         Reachable::Instantiated => Some(instantiated(fmu, name)),
@@ -279,25 +284,51 @@ pub fn instance_in(fmu: &Fmu, state: Reachable, name: &str) -> Option<Instance> 
             );
             Some(i)
         }
+        Reachable::StepFailed => {
+            let (parameter, value, input, road) = match fmu.model_name() {
+                // RK4 at a 0.1 s internal step against the 13.8 Hz wheel hop diverges on a
+                // road step: the step is discarded.
+                "DoubleWishbone" => ("max_step", 0.1, "z_road", 0.05),
+                _ => return None,
+            };
+            let i = instantiated(fmu, name);
+            assert_ok(i.set_real(&[fmu.vr(parameter).unwrap()], &[value]), parameter);
+            assert_ok(i.enter_initialization_mode(), "fmi2EnterInitializationMode");
+            assert_ok(i.exit_initialization_mode(), "fmi2ExitInitializationMode");
+            assert_ok(i.set_real(&[fmu.vr(input).unwrap()], &[road]), input);
+            let mut t = start_time(fmu);
+            loop {
+                match i.do_step(t, value, true) {
+                    Status::Ok => t += value,
+                    Status::Discard => return Some(i),
+                    other => panic!("{}: fmi2DoStep returned {other:?}", fmu.model_name()),
+                }
+                assert!(t < stop_time(fmu), "the diverging run was never discarded");
+            }
+        }
         Reachable::Terminated => {
             let i = initialized(fmu, name);
             assert_ok(i.terminate(), "fmi2Terminate");
             Some(i)
         }
-        Reachable::Error => match fmu.model_name() {
-            "CvsaDamper" => {
-                // current_min above current_max: fmi2ExitInitializationMode must fail.
-                let i = instantiated(fmu, name);
-                assert_ok(
-                    i.set_real(&[fmu.vr("current_min").unwrap()], &[1.9]),
-                    "set current_min",
-                );
-                assert_ok(i.enter_initialization_mode(), "fmi2EnterInitializationMode");
-                assert_eq!(i.exit_initialization_mode(), Status::Error);
-                Some(i)
-            }
-            _ => None,
-        },
+        Reachable::Error => {
+            let (parameter, value) = match fmu.model_name() {
+                // current_min above current_max: no valve range.
+                "CvsaDamper" => ("current_min", 1.9),
+                // 1500 kg on the design spring: the static equilibrium lies beyond the travel
+                // the spring carries (the m1 = 2610 kg case, inside the narrowed range).
+                "DoubleWishbone" => ("m1", 1500.0),
+                _ => return None,
+            };
+            let i = instantiated(fmu, name);
+            assert_ok(
+                i.set_real(&[fmu.vr(parameter).unwrap()], &[value]),
+                &format!("set {parameter}"),
+            );
+            assert_ok(i.enter_initialization_mode(), "fmi2EnterInitializationMode");
+            assert_eq!(i.exit_initialization_mode(), Status::Error);
+            Some(i)
+        }
     }
 }
 

@@ -51,6 +51,11 @@ impl Component {
         dv_unknown: &mut [f64],
     ) -> FmiResult {
         const F: &str = "fmi2GetDirectionalDerivative";
+        if !self.info.provides_directional_derivative {
+            return Err(FmiError::error(format!(
+                "{F}: not provided (providesDirectionalDerivative = false)"
+            )));
+        }
         for &vr in unknowns {
             self.unknown_info(F, vr)?;
         }
@@ -85,7 +90,8 @@ impl Component {
                         * dv;
                 }
             }
-            *slot = sum;
+            let name = self.lookup(F, VariableKind::Real, unknown)?.name;
+            *slot = self.finite(F, name, Some(sum))?;
         }
         Ok(())
     }

@@ -4,6 +4,7 @@
 //! - [`schur`]: the constraint solve (factorisation of the Schur complement, refined solves);
 //! - [`projection`]: projection of positions and velocities onto the constraint manifold;
 //! - [`statics`]: assembly, static equilibrium, Jacobians and tangent matrices;
+//! - [`continuation`]: the static equilibrium of other parameters on the same assembly branch;
 //! - [`state`]: the state value, snapshots and their serialisation;
 //! - [`parameters`]: named parameters (`<name>.<field>` paths) of bodies, joints and elements.
 //!
@@ -19,6 +20,7 @@ use nalgebra::{Matrix3, Vector3};
 use std::fmt;
 use std::ops::Range;
 
+mod continuation;
 mod dynamics;
 pub mod parameters;
 mod projection;
