@@ -22,11 +22,16 @@ fn a_diverging_step_is_discarded_and_the_instance_recovers() {
     let (z_road, z1) = (fmu.vr("z_road").unwrap(), fmu.vr("z1").unwrap());
     assert_eq!(instance.set_real(&[z_road], &[0.05]), Status::Ok);
 
+    let outputs: Vec<u32> = common::vrs(&common::real_outputs(&fmu));
     let mut t = 0.0;
     let mut discarded_at = None;
+    let mut before_the_failed_step = instance.get_real(&outputs).1;
     for _ in 0..200 {
         match instance.do_step(t, 0.1, false) {
-            Status::Ok => t += 0.1,
+            Status::Ok => {
+                t += 0.1;
+                before_the_failed_step = instance.get_real(&outputs).1;
+            }
             Status::Discard => {
                 discarded_at = Some(t);
                 break;
@@ -44,6 +49,15 @@ fn a_diverging_step_is_discarded_and_the_instance_recovers() {
     assert!(
         instance.log().iter().any(|r| r.status == Status::Discard),
         "the discard was logged"
+    );
+    // Rolled back: every output is exactly what it was at the start of the failed step.
+    let (status, after) = instance.get_real(&outputs);
+    assert_eq!(status, Status::Ok);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(
+        bits(&after),
+        bits(&before_the_failed_step),
+        "the discarded step was not rolled back"
     );
     // Still usable: values are readable, further steps are refused until recovery.
     let (status, values) = instance.get_real(&[z1]);

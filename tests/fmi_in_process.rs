@@ -130,15 +130,6 @@ impl Host {
             .map(|v| v.value_reference)
             .collect()
     }
-
-    fn vr(&self, name: &str) -> u32 {
-        self.info
-            .variables
-            .iter()
-            .find(|v| v.name == name)
-            .unwrap()
-            .value_reference
-    }
 }
 
 #[test]
@@ -198,30 +189,48 @@ fn do_step_set_and_get_allocate_nothing() {
 }
 
 #[test]
-fn instantiate_free_cycles_return_every_byte() {
-    let host = Host::new(REGISTRY[0].info);
-    // Warm-up: lazily created process-wide tables (the live-instance set) stay.
-    // SAFETY: each instance is freed exactly once.
-    unsafe { ffi::fmi2FreeInstance(host.initialized()) };
-    let before = live_bytes();
-    for _ in 0..1000 {
-        let c = host.initialized();
-        let bad = [f64::NAN];
-        let current = [host.vr("current")];
-        let mut state: *mut c_void = std::ptr::null_mut();
-        // SAFETY: c is live; arrays of the lengths given; state handle from this instance.
-        unsafe {
-            // An error path and an FMU state on the way must not leak either.
-            assert_eq!(ffi::fmi2SetReal(c, current.as_ptr(), 1, bad.as_ptr()), 3);
-            assert_eq!(ffi::fmi2GetFMUstate(c, &mut state), 0);
-            ffi::fmi2FreeInstance(c);
+fn instantiate_free_cycles_return_every_byte_for_every_model() {
+    for entry in REGISTRY {
+        let host = Host::new(entry.info);
+        let input = host.vrs(Causality::Input);
+        let input = [*input.first().expect("every model has a Real input")];
+        // Warm-up: lazily created process-wide tables (the live-instance set) stay.
+        // SAFETY: each instance is freed exactly once.
+        unsafe { ffi::fmi2FreeInstance(host.initialized()) };
+        let before = live_bytes();
+        for _ in 0..200 {
+            let c = host.initialized();
+            let bad = [f64::NAN];
+            let mut state: *mut c_void = std::ptr::null_mut();
+            let mut size = 0usize;
+            // SAFETY: c is live; arrays of the lengths given; state handle from this instance.
+            unsafe {
+                // A step, an error path and an FMU state on the way must not leak either.
+                assert_eq!(ffi::fmi2DoStep(c, 0.0, 1e-3, 1), 0);
+                assert_eq!(ffi::fmi2SetReal(c, input.as_ptr(), 1, bad.as_ptr()), 3);
+                assert_eq!(ffi::fmi2GetFMUstate(c, &mut state), 0);
+                assert_eq!(ffi::fmi2SerializedFMUstateSize(c, state, &mut size), 0);
+                let mut bytes = vec![0u8; size];
+                assert_eq!(
+                    ffi::fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr().cast(), size),
+                    0
+                );
+                let mut copy: *mut c_void = std::ptr::null_mut();
+                assert_eq!(
+                    ffi::fmi2DeSerializeFMUstate(c, bytes.as_ptr().cast(), size, &mut copy),
+                    0
+                );
+                drop(bytes);
+                ffi::fmi2FreeInstance(c);
+            }
         }
+        let growth = live_bytes() - before;
+        assert_eq!(
+            growth, 0,
+            "{}: 200 instantiate/step/state/free cycles kept {growth} bytes",
+            entry.info.model_name
+        );
     }
-    let growth = live_bytes() - before;
-    assert_eq!(
-        growth, 0,
-        "1000 instantiate/free cycles kept {growth} bytes"
-    );
 }
 
 #[test]

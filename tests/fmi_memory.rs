@@ -54,7 +54,9 @@ fn a_thousand_instantiate_free_cycles_do_not_grow_memory() {
         let after = rss_kib();
         let growth = after.saturating_sub(before);
         eprintln!("{}: RSS {before} KiB -> {after} KiB", fmu.model_name());
-        // A leak of even 300 bytes per cycle would show as 300 KiB.
+        // The resident set grows in pages and the allocator keeps freed memory, so this bound
+        // sees only leaks of some hundred bytes per cycle and more; the exact count of every
+        // byte, for every model, is tests/fmi_in_process.rs.
         assert!(
             growth < 300,
             "{}: RSS grew by {growth} KiB over 1000 cycles",

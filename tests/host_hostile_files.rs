@@ -65,20 +65,25 @@ fn symbolic_links_and_escaping_entries_are_refused() {
     std::fs::create_dir_all(&outside).unwrap();
     let (bytes, identifier) = a_packed_fmu();
     let original = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
-    let copy_with = |name: &str, extra: &dyn Fn(&mut zip::ZipWriter<std::fs::File>)| {
+    let binary = format!("binaries/linux64/{identifier}.so");
+    // The real FMU's entries (but the binary, when `replaced`) after the hostile ones.
+    let copy_with = |name: &str, replaced: bool, extra: &dyn Fn(&mut zip::ZipWriter<std::fs::File>)| {
         let path = dir.join(name);
         let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
         extra(&mut zip);
         let mut original = original.clone();
         for i in 0..original.len() {
-            zip.raw_copy_file(original.by_index(i).unwrap()).unwrap();
+            let entry = original.by_index(i).unwrap();
+            if !(replaced && entry.name().unwrap() == binary) {
+                zip.raw_copy_file(entry).unwrap();
+            }
         }
         zip.finish().unwrap();
         path
     };
     let target = outside.to_string_lossy().into_owned();
     // A link to a directory outside, then a file "through" it.
-    let through_link = copy_with("link-dir.fmu", &|zip| {
+    let through_link = copy_with("link-dir.fmu", false, &|zip| {
         zip.add_symlink("resources", &target, options()).unwrap();
         zip.start_file("resources/planted.txt", options()).unwrap();
         zip.write_all(b"planted").unwrap();
@@ -86,13 +91,12 @@ fn symbolic_links_and_escaping_entries_are_refused() {
     let message = refused(&through_link);
     assert!(message.contains("symbolic link"), "{message}");
     // A link in place of the binary.
-    let link_binary = copy_with("link-binary.fmu", &|zip| {
-        zip.add_symlink(format!("binaries/linux64/{identifier}.so"), "/bin/sh", options())
-            .unwrap();
+    let link_binary = copy_with("link-binary.fmu", true, &|zip| {
+        zip.add_symlink(binary.as_str(), "/bin/sh", options()).unwrap();
     });
     assert!(refused(&link_binary).contains("symbolic link"));
     for evil in ["../escaped.txt", "a/../../escaped.txt", "/tmp/sfmu-escaped-absolute.txt"] {
-        let archive = copy_with("evil.fmu", &|zip| {
+        let archive = copy_with("evil.fmu", false, &|zip| {
             zip.start_file(evil, options()).unwrap();
             zip.write_all(b"gotcha").unwrap();
         });
@@ -136,7 +140,7 @@ fn a_missing_binary_is_named() {
     let mut zip = zip::ZipWriter::new(std::fs::File::create(&archive).unwrap());
     for i in 0..original.len() {
         let entry = original.by_index(i).unwrap();
-        if !entry.name().starts_with("binaries/") {
+        if !entry.name().unwrap().starts_with("binaries/") {
             zip.raw_copy_file(entry).unwrap();
         }
     }
@@ -167,7 +171,8 @@ fn damaged_model_descriptions_give_errors_not_panics() {
         TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]),
     );
     let archive = dir.join("damaged.fmu");
-    let (mut opened, mut refusals) = (0, 0);
+    let (opened, refusals) = (std::cell::Cell::new(0), std::cell::Cell::new(0));
+    let original = std::cell::RefCell::new(original);
     runner
         .run(&edits, |edits| {
             let mut text = xml.clone();
@@ -186,9 +191,10 @@ fn damaged_model_descriptions_give_errors_not_panics() {
                 }
             }
             let mut zip = zip::ZipWriter::new(std::fs::File::create(&archive).unwrap());
+            let mut original = original.borrow_mut();
             for i in 0..original.len() {
                 let entry = original.by_index(i).unwrap();
-                if entry.name() == "modelDescription.xml" {
+                if entry.name().unwrap() == "modelDescription.xml" {
                     drop(entry);
                     zip.start_file("modelDescription.xml", options()).unwrap();
                     zip.write_all(&text).unwrap();
@@ -199,15 +205,16 @@ fn damaged_model_descriptions_give_errors_not_panics() {
             zip.finish().unwrap();
             match std::panic::catch_unwind(|| Fmu::open(&archive)) {
                 Err(_) => return Err(TestCaseError::fail("Fmu::open panicked")),
-                Ok(Ok(_)) => opened += 1,
+                Ok(Ok(_)) => opened.set(opened.get() + 1),
                 Ok(Err(e)) => {
                     prop_assert!(!e.to_string().is_empty());
-                    refusals += 1;
+                    refusals.set(refusals.get() + 1);
                 }
             }
             Ok(())
         })
         .unwrap();
+    let (opened, refusals) = (opened.get(), refusals.get());
     eprintln!("{refusals} damaged descriptions refused, {opened} still valid");
     assert!(refusals > 100, "only {refusals} of 150 damaged descriptions refused");
     std::fs::remove_dir_all(&dir).unwrap();

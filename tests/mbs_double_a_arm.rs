@@ -72,8 +72,11 @@ fn natural_frequencies_match_hand_calc() {
             .collect();
         assert_eq!(planar.len(), 2, "{planar:?}");
         for (f, expected) in planar.iter().zip([1.247005223295297, 13.76552578304789]) {
+            // The linearisation with the joints' geometric stiffness matches the hand
+            // calculation to 4e-6; leaving that stiffness out moves the wheel hop to
+            // 13.780 Hz (1e-3), which this bound refuses.
             assert!(
-                (f / expected - 1.0).abs() < 5e-3,
+                (f / expected - 1.0).abs() < 2e-5,
                 "{joint_a:?}: {f} Hz vs {expected} Hz"
             );
         }
