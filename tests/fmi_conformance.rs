@@ -474,7 +474,9 @@ fn accumulated_time_lands_exactly_on_stop_time() {
         assert_ok(instance.exit_initialization_mode(), "exit");
         let mut t = 0.0;
         for _ in 0..10 {
-            assert_ok(instance.do_step(t, 0.1, true), &format!("step at {t}"));
+            let status = instance.do_step(t, 0.1, true);
+            let log = instance.log();
+            assert_ok(status, &format!("{}: step at {t}: {log:?}", fmu.model_name()));
             t += 0.1;
         }
         assert_ne!(t, 1.0, "the host's accumulated time is not 1.0 exactly");

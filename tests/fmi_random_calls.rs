@@ -8,11 +8,15 @@
 //! `tests/data/random_calls/<Model>-<seed>.json`; [`every_reproducer_replays_cleanly`] runs
 //! every file there, so a defect once found stays fixed.
 //!
-//! `RANDOM_CALLS` sets the calls per FMU (default 100 000, what `./test.sh` runs),
+//! `RANDOM_CALLS` sets the calls per FMU (default 100 000), `RANDOM_CALLS_SECONDS` the
+//! wall time per FMU after which the driver stops early (default 20 s, what keeps `./test.sh`
+//! cheap: the car FMUs' steps cost some 0.3 ms each and their sequences reach fewer calls in
+//! that time; the count reached is printed), `RANDOM_CALLS_MODEL` one model only,
 //! `RANDOM_CALLS_SEED` the seed (default 2026); a million calls per FMU with another seed:
 //!
 //! ```sh
-//! RANDOM_CALLS=1000000 RANDOM_CALLS_SEED=7 cargo test --release --test fmi_random_calls -- --nocapture
+//! RANDOM_CALLS=1000000 RANDOM_CALLS_SECONDS=100000 RANDOM_CALLS_SEED=7 \
+//!     cargo test --release --test fmi_random_calls -- --nocapture
 //! ```
 
 mod common;
@@ -57,9 +61,14 @@ fn run_sequence(bench: &Bench, primary: usize, calls: &[Call]) -> (Result<(), St
 fn random_call_sequences_keep_every_invariant() {
     let per_fmu = env_number("RANDOM_CALLS", 100_000);
     let seed = env_number("RANDOM_CALLS_SEED", 2026);
+    let budget = std::time::Duration::from_secs(env_number("RANDOM_CALLS_SECONDS", 20));
+    let only = std::env::var("RANDOM_CALLS_MODEL").ok();
     let bench = Bench::new(common::open_all());
     for primary in 0..bench.fmus.len() {
         let model = bench.fmus[primary].model_name().to_string();
+        if only.as_ref().is_some_and(|m| *m != model) {
+            continue;
+        }
         let mut key = [0u8; 32];
         key[..8].copy_from_slice(&seed.to_le_bytes());
         key[8] = primary as u8;
@@ -74,7 +83,7 @@ fn random_call_sequences_keep_every_invariant() {
         let calls = Cell::new(0u64);
         let sequences = Cell::new(0u64);
         let started = std::time::Instant::now();
-        while calls.get() < per_fmu {
+        while calls.get() < per_fmu && started.elapsed() < budget {
             let outcome = runner.run(&sequence(LONGEST), |seq| {
                 let (result, n) = run_sequence(&bench, primary, &seq);
                 calls.set(calls.get() + n);

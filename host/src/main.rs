@@ -3,8 +3,16 @@
 //! - `suspension-fmu` (no arguments): the main job on embedded defaults: packs every FMU into
 //!   `fmu/` and runs each one through the Rust FMI host with its default experiment and
 //!   start values, writing `results/<Model>.csv`.
-//! - `suspension-fmu pack`: writes `fmu/<Model>.fmu` for every model.
+//! - `suspension-fmu pack`: writes `fmu/<Model>.fmu` for every model and `fmu/<System>.ssp`
+//!   for every system of `systems/` whose models the library has.
+//! - `suspension-fmu cosim <file.ssp>`: runs an SSP system with the co-simulation master.
+//! - `suspension-fmu ssp <system.json>`: packs a system description into an SSP file.
 //! - `suspension-fmu mbs run <file>`: simulates a mechanism file.
+//! - `suspension-fmu optimize <problem.toml>`: optimises FMU parameters (see `problems/`).
+//!
+//! The main job also runs Table 1 of Optimization of mechatronic systems: application to a
+//! modern car equipped with a semi-active suspension when `fmu/SemiActiveCar.fmu` exists,
+//! with a small budget (`--budget` for longer runs).
 #![deny(unsafe_code)]
 
 use clap::{Parser, Subcommand};
@@ -19,6 +27,10 @@ use std::path::PathBuf;
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// Main job: evaluations of each Table 1 optimisation (default: a budget that keeps the
+    /// main job under 2 minutes on 2 cores).
+    #[arg(long)]
+    budget: Option<usize>,
 }
 
 #[derive(Subcommand)]
@@ -53,6 +65,14 @@ enum Command {
         #[arg(long, default_value = "out.csv")]
         out: PathBuf,
     },
+    /// Run an SSP 1.0 system of FMUs with the co-simulation master (fixed step, Jacobi or
+    /// Gauss-Seidel) and write the recorded variables as CSV.
+    Cosim(suspension_fmu_host::cosim::cli::CosimArgs),
+    /// Pack a system description (JSON) and the FMUs it names into an SSP 1.0 file.
+    Ssp(suspension_fmu_host::cosim::cli::SspArgs),
+    /// Optimise FMU parameters: GA + Nelder-Mead, SLSQP, COBYLA, DOE or Monte-Carlo over any
+    /// FMU, by variable names (problem file format: problems/README.md).
+    Optimize(suspension_fmu_host::optimize::cli::OptimizeArgs),
     /// Multibody engine: simulate mechanism files.
     Mbs {
         #[command(subcommand)]
@@ -69,6 +89,7 @@ fn pack(out: &std::path::Path, library_path: Option<PathBuf>) -> Result<Vec<Path
     for path in &written {
         println!("wrote {}", path.display());
     }
+    suspension_fmu_host::cosim::cli::pack_project_systems(out)?;
     Ok(written)
 }
 
@@ -147,17 +168,7 @@ fn run_defaults(fmus: &[PathBuf], out_dir: &std::path::Path) -> Result<(), Strin
 }
 
 fn parse_start_value(text: &str) -> Result<(String, f64), String> {
-    let (name, value) = text
-        .split_once('=')
-        .ok_or_else(|| format!("--set {text}: expected name=value"))?;
-    let value = match value.trim() {
-        "true" => 1.0,
-        "false" => 0.0,
-        v => v
-            .parse()
-            .map_err(|_| format!("--set {text}: \"{v}\" is not a number"))?,
-    };
-    Ok((name.trim().to_string(), value))
+    suspension_fmu_host::mbs_cli::assignment(text)
 }
 
 fn main() {
@@ -181,9 +192,13 @@ fn main() {
                 1e6 * r.in_do_step.as_secs_f64() / r.rows.saturating_sub(1).max(1) as f64
             )
         }),
+        Some(Command::Cosim(args)) => suspension_fmu_host::cosim::cli::cosim(args),
+        Some(Command::Ssp(args)) => suspension_fmu_host::cosim::cli::ssp(args),
         Some(Command::Mbs { command }) => suspension_fmu_host::mbs_cli::execute(command),
+        Some(Command::Optimize(args)) => suspension_fmu_host::optimize::cli::execute(&args),
         None => pack(std::path::Path::new("fmu"), None)
-            .and_then(|fmus| run_defaults(&fmus, std::path::Path::new("results"))),
+            .and_then(|fmus| run_defaults(&fmus, std::path::Path::new("results")))
+            .and_then(|()| suspension_fmu_host::optimize::cli::main_job_table1(cli.budget)),
     };
     if let Err(message) = result {
         eprintln!("error: {message}");

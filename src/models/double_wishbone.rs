@@ -33,9 +33,6 @@ pub const BINDINGS: [(Real, &str); 9] = [
     (Real::Nt, "tyre.damping"),
     (Real::Ls0, "spring.free_length"),
 ];
-/// A communication step may take at most this many internal steps (100 s at the default
-/// max_step, some seconds of computing): a longer one is refused, not run for unbounded time.
-const MAX_INTERNAL_STEPS: f64 = 1e5;
 
 /// The Boolean parameter `tyre_liftoff` sets this path (0 / 1).
 pub const LIFTOFF_PATH: &str = "tyre.unilateral";
@@ -384,15 +381,7 @@ impl Model for DoubleWishbone {
     }
 
     fn check_step(&self, step: f64) -> Result<(), String> {
-        let internal_steps = step / self.values.max_step;
-        if internal_steps > MAX_INTERNAL_STEPS {
-            return Err(format!(
-                "a communication step of {step} s needs {internal_steps:.3e} internal steps of \
-                 max_step = {} s, more than the {MAX_INTERNAL_STEPS:e} one step may take",
-                self.values.max_step
-            ));
-        }
-        Ok(())
+        super::check_internal_steps(step, self.values.max_step)
     }
 
     /// Inside the step the road follows z_road + dz_road τ + ½ c τ² (τ = t − t_k), with the
@@ -403,7 +392,7 @@ impl Model for DoubleWishbone {
         let curvature = self.road_history.curvature(time, dz);
         if let (Some(car), Some(backup)) = (self.car.as_mut(), self.backup.as_mut()) {
             car.system_mut().set_time(time);
-            car.system().snapshot_into(backup);
+            car.system().backup_into(backup);
         }
         self.apply_inputs(curvature)
             .map_err(|reason| StepFailure::Error { reason })?;

@@ -36,7 +36,7 @@ pub const TYRE: &str = "tyre";
 /// The static equilibrium of a design must lie within this suspension travel of the design
 /// position [m]: beyond it the linkage nears its dead point in bump (+0.333 m), where the arms
 /// carry the load without the spring, and the model has no bump or rebound stops.
-pub const MAX_STATIC_TRAVEL: f64 = 0.2;
+pub const MAX_STATIC_TRAVEL: f64 = 0.3;
 /// Spring length at the design position |S1 − S4| [m].
 pub const SPRING_DESIGN_LENGTH: f64 = 0.45276925690687087;
 

@@ -312,19 +312,30 @@ pub fn instance_in(fmu: &Fmu, state: Reachable, name: &str) -> Option<Instance> 
             Some(i)
         }
         Reachable::Error => {
-            let (parameter, value) = match fmu.model_name() {
+            let design: &[(&str, f64)] = match fmu.model_name() {
                 // current_min above current_max: no valve range.
-                "CvsaDamper" => ("current_min", 1.9),
+                "CvsaDamper" => &[("current_min", 1.9)],
                 // 1500 kg on the design spring: the static equilibrium lies beyond the travel
                 // the spring carries (the m1 = 2610 kg case, inside the narrowed range).
-                "DoubleWishbone" => ("m1", 1500.0),
+                "DoubleWishbone" => &[("m1", 1500.0)],
+                // All four corners on the centre line: no roll, no modal transform.
+                "SuspensionController" => &[
+                    ("y_FL", 0.0),
+                    ("y_FR", 0.0),
+                    ("y_RL", 0.0),
+                    ("y_RR", 0.0),
+                ],
+                // An hour of white noise at 10 µs: more samples than the road generates.
+                "FourPosterRoad" => &[("run_length", 3600.0), ("noise_interval", 1e-5)],
                 _ => return None,
             };
             let i = instantiated(fmu, name);
-            assert_ok(
-                i.set_real(&[fmu.vr(parameter).unwrap()], &[value]),
-                &format!("set {parameter}"),
-            );
+            for &(parameter, value) in design {
+                assert_ok(
+                    i.set_real(&[fmu.vr(parameter).unwrap()], &[value]),
+                    &format!("set {parameter}"),
+                );
+            }
             assert_ok(i.enter_initialization_mode(), "fmi2EnterInitializationMode");
             assert_eq!(i.exit_initialization_mode(), Status::Error);
             Some(i)

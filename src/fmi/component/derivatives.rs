@@ -90,8 +90,10 @@ impl Component {
                         * dv;
                 }
             }
-            let name = self.lookup(F, VariableKind::Real, unknown)?.name;
-            *slot = self.finite(F, name, Some(sum))?;
+            if !sum.is_finite() {
+                return Err(self.not_finite(F, self.lookup(F, VariableKind::Real, unknown)?.name));
+            }
+            *slot = sum;
         }
         Ok(())
     }

@@ -2,6 +2,7 @@
 //! the parameters. A step is a function of (structure, parameters, state); a copy of the state
 //! put back into the same system (or into another system of the same mechanism and parameters)
 //! makes it continue bit-identically.
+use super::schur::SchurFactor;
 use super::{MbsError, System};
 use crate::mbs::body::{BodyState, BodyStates};
 use crate::mbs::dense::PivotedCholesky;
@@ -16,7 +17,7 @@ pub type Pose = (Vector3<f64>, UnitQuaternion<f64>);
 /// step's first solve starts from.
 #[derive(Debug)]
 pub struct SolverMemory {
-    pub(crate) schur: PivotedCholesky,
+    pub(crate) schur: SchurFactor,
     /// Whether `schur` holds a factorisation (built at `poses`).
     pub(crate) factorized: bool,
     pub(crate) poses: Vec<Pose>,
@@ -40,6 +41,13 @@ impl Clone for SolverMemory {
     }
     fn clone_from(&mut self, source: &Self) {
         self.schur.clone_from(&source.schur);
+        self.copy_without_factor(source);
+    }
+}
+
+impl SolverMemory {
+    /// Everything but the factorisation (which a pending state rebuilds).
+    fn copy_without_factor(&mut self, source: &Self) {
         self.factorized = source.factorized;
         self.poses.clone_from(&source.poses);
         self.age = source.age;
@@ -99,10 +107,10 @@ impl SystemState {
         inputs: Inputs,
         continuous: usize,
         discrete: usize,
-        constraints: usize,
-        rank_tolerance: f64,
+        schur: SchurFactor,
     ) -> Self {
         let n = bodies.len();
+        let constraints = schur.dim();
         Self {
             time: 0.0,
             bodies,
@@ -110,7 +118,7 @@ impl SystemState {
             continuous: vec![0.0; continuous],
             discrete: vec![0.0; discrete],
             memory: SolverMemory {
-                schur: PivotedCholesky::new(constraints, rank_tolerance),
+                schur,
                 factorized: false,
                 poses: Vec::with_capacity(n),
                 age: 0,
@@ -283,7 +291,8 @@ impl SystemState {
             continuous,
             discrete,
             memory: SolverMemory {
-                schur: PivotedCholesky::new(nc, super::Settings::default().rank_tolerance),
+                // A placeholder of the right size: restoring rebuilds the system's own factor.
+                schur: SchurFactor::Dense(PivotedCholesky::new(nc, 0.0)),
                 factorized: false,
                 poses,
                 age: age as u32,
@@ -304,6 +313,24 @@ impl System {
     /// Copies the current state into `into` without allocating (when `into` came from this system).
     pub fn snapshot_into(&self, into: &mut SystemState) {
         into.clone_from(&self.state);
+    }
+
+    /// Copies the current state into `into` except the factorisation itself, which restoring
+    /// `into` rebuilds at the stored poses (bitwise the same): the cheap backup of a step that
+    /// may have to be rolled back. `into` must come from this system.
+    pub fn backup_into(&self, into: &mut SystemState) {
+        let (s, m) = (&self.state, &self.state.memory);
+        into.time = s.time;
+        into.bodies.clone_from(&s.bodies);
+        into.inputs.clone_from(&s.inputs);
+        into.continuous.clone_from(&s.continuous);
+        into.discrete.clone_from(&s.discrete);
+        into.violation = s.violation;
+        into.memory.factorized = false;
+        into.memory.pending = m.factorized || m.pending;
+        into.memory.poses.clone_from(&m.poses);
+        into.memory.age = m.age;
+        into.memory.lambda.clone_from(&m.lambda);
     }
 
     /// The current state.
@@ -333,7 +360,11 @@ impl System {
         s.inputs.held_mut().copy_from_slice(state.inputs.held());
         s.continuous.copy_from_slice(&state.continuous);
         s.discrete.copy_from_slice(&state.discrete);
-        s.memory.clone_from(&state.memory);
+        if state.memory.pending {
+            s.memory.copy_without_factor(&state.memory);
+        } else {
+            s.memory.clone_from(&state.memory);
+        }
         s.violation = state.violation;
         if s.memory.pending {
             // Rebuild the factorisation at the stored poses: the same operations on the same
