@@ -46,6 +46,7 @@ missing=()
 ldconfig -p 2>/dev/null | grep -q 'libtbb\.so\.12' || missing+=(libtbb12)   # ecospy (libecosc.so)
 command -v gcc >/dev/null 2>&1 || missing+=(gcc libc6-dev)                  # C header tests
 command -v nm >/dev/null 2>&1 || missing+=(binutils)                         # exported-symbol test
+command -v valgrind >/dev/null 2>&1 || missing+=(valgrind)                   # memcheck of the random-call driver
 if [ "${#missing[@]}" -gt 0 ]; then
     echo "installing: ${missing[*]}"
     SUDO=""
@@ -54,7 +55,7 @@ if [ "${#missing[@]}" -gt 0 ]; then
     $SUDO apt-get update -qq
     $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 else
-    echo "all present (libtbb12, gcc, binutils)"
+    echo "all present (libtbb12, gcc, binutils, valgrind)"
 fi
 
 # ---------------------------------------------------------------------------- Rust
@@ -66,6 +67,12 @@ cargo clippy --all-targets -- -D warnings
 
 step "cargo test --release"
 cargo test --release
+
+step "valgrind memcheck: the random-call driver on a short sequence"
+# No invalid read or write, no definite leak through the C ABI (a short run: memcheck is ~50x slower).
+CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --quiet --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite" \
+    RANDOM_CALLS=400 RANDOM_CALLS_MODEL=CvsaDamper RANDOM_CALLS_SECONDS=600 \
+    cargo test --release --test fmi_random_calls -- random_call_sequences_keep_every_invariant
 
 step "cargo run --release -- pack"
 cargo run --release -- pack

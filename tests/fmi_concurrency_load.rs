@@ -148,6 +148,10 @@ fn sixteen_threads_under_load_give_the_results_of_each_thread_alone() {
     for (j, &(n, digest)) in loaded.iter().enumerate() {
         assert!(n > 0, "thread {j} made no call");
         let alone = drive(&fmus, j, Some(n), Instant::now());
-        assert_eq!(alone, (n, digest), "thread {j}: {n} calls under load differ from alone");
+        assert_eq!(
+            alone,
+            (n, digest),
+            "thread {j}: {n} calls under load differ from alone"
+        );
     }
 }

@@ -476,7 +476,10 @@ fn accumulated_time_lands_exactly_on_stop_time() {
         for _ in 0..10 {
             let status = instance.do_step(t, 0.1, true);
             let log = instance.log();
-            assert_ok(status, &format!("{}: step at {t}: {log:?}", fmu.model_name()));
+            assert_ok(
+                status,
+                &format!("{}: step at {t}: {log:?}", fmu.model_name()),
+            );
             t += 0.1;
         }
         assert_ne!(t, 1.0, "the host's accumulated time is not 1.0 exactly");

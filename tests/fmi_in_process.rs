@@ -192,8 +192,12 @@ fn do_step_set_and_get_allocate_nothing() {
 fn instantiate_free_cycles_return_every_byte_for_every_model() {
     for entry in REGISTRY {
         let host = Host::new(entry.info);
-        let input = host.vrs(Causality::Input);
-        let input = [*input.first().expect("every model has a Real input")];
+        // A Real input (an output where the model has none: FourPosterRoad) set to NaN: an error.
+        let mut input = host.vrs(Causality::Input);
+        input.extend(host.vrs(Causality::Output));
+        let input = [*input
+            .first()
+            .expect("every model has a Real input or output")];
         // Warm-up: lazily created process-wide tables (the live-instance set) stay.
         // SAFETY: each instance is freed exactly once.
         unsafe { ffi::fmi2FreeInstance(host.initialized()) };

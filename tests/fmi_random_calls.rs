@@ -5,11 +5,11 @@
 //! every call the invariants of `random_calls::world` hold.
 //!
 //! A failing sequence is shrunk (proptest) to a minimal one and written to
-//! `tests/data/random_calls/<Model>-<seed>.json`; [`every_reproducer_replays_cleanly`] runs
+//! `tests/data/random_calls/<Model>-<seed>-<batch>.json`; [`every_reproducer_replays_cleanly`] runs
 //! every file there, so a defect once found stays fixed.
 //!
 //! `RANDOM_CALLS` sets the calls per FMU (default 100 000), `RANDOM_CALLS_SECONDS` the
-//! wall time per FMU after which the driver stops early (default 20 s, what keeps `./test.sh`
+//! wall time per FMU after which the driver stops early (default 10 s, what keeps `./test.sh`
 //! cheap: the car FMUs' steps cost some 0.3 ms each and their sequences reach fewer calls in
 //! that time; the count reached is printed), `RANDOM_CALLS_MODEL` one model only,
 //! `RANDOM_CALLS_SEED` the seed (default 2026); a million calls per FMU with another seed:
@@ -61,7 +61,7 @@ fn run_sequence(bench: &Bench, primary: usize, calls: &[Call]) -> (Result<(), St
 fn random_call_sequences_keep_every_invariant() {
     let per_fmu = env_number("RANDOM_CALLS", 100_000);
     let seed = env_number("RANDOM_CALLS_SEED", 2026);
-    let budget = std::time::Duration::from_secs(env_number("RANDOM_CALLS_SECONDS", 20));
+    let budget = std::time::Duration::from_secs(env_number("RANDOM_CALLS_SECONDS", 10));
     let only = std::env::var("RANDOM_CALLS_MODEL").ok();
     let bench = Bench::new(common::open_all());
     for primary in 0..bench.fmus.len() {
@@ -78,12 +78,20 @@ fn random_call_sequences_keep_every_invariant() {
             failure_persistence: None,
             ..Config::default()
         };
-        let mut runner =
-            TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &key));
         let calls = Cell::new(0u64);
         let sequences = Cell::new(0u64);
         let started = std::time::Instant::now();
-        while calls.get() < per_fmu && started.elapsed() < budget {
+        // A runner per batch of 16 sequences (key bytes 9..13 count the batches): a runner
+        // runs its number of cases once.
+        for batch in 0u32.. {
+            if calls.get() >= per_fmu || started.elapsed() >= budget {
+                break;
+            }
+            key[9..13].copy_from_slice(&batch.to_le_bytes());
+            let mut runner = TestRunner::new_with_rng(
+                config.clone(),
+                TestRng::from_seed(RngAlgorithm::ChaCha, &key),
+            );
             let outcome = runner.run(&sequence(LONGEST), |seq| {
                 let (result, n) = run_sequence(&bench, primary, &seq);
                 calls.set(calls.get() + n);
@@ -93,7 +101,7 @@ fn random_call_sequences_keep_every_invariant() {
             match outcome {
                 Ok(()) => {}
                 Err(TestError::Fail(reason, shrunk)) => {
-                    let file = reproducer_dir().join(format!("{model}-{seed}.json"));
+                    let file = reproducer_dir().join(format!("{model}-{seed}-{batch}.json"));
                     let reproducer = Reproducer {
                         model: model.clone(),
                         seed,
@@ -132,8 +140,8 @@ fn every_reproducer_replays_cleanly() {
     files.sort();
     for file in &files {
         let text = std::fs::read_to_string(file).unwrap();
-        let reproducer: Reproducer = serde_json::from_str(&text)
-            .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        let reproducer: Reproducer =
+            serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
         let primary = bench
             .fmus
             .iter()

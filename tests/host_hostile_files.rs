@@ -67,20 +67,21 @@ fn symbolic_links_and_escaping_entries_are_refused() {
     let original = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
     let binary = format!("binaries/linux64/{identifier}.so");
     // The real FMU's entries (but the binary, when `replaced`) after the hostile ones.
-    let copy_with = |name: &str, replaced: bool, extra: &dyn Fn(&mut zip::ZipWriter<std::fs::File>)| {
-        let path = dir.join(name);
-        let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
-        extra(&mut zip);
-        let mut original = original.clone();
-        for i in 0..original.len() {
-            let entry = original.by_index(i).unwrap();
-            if !(replaced && entry.name().unwrap() == binary) {
-                zip.raw_copy_file(entry).unwrap();
+    let copy_with =
+        |name: &str, replaced: bool, extra: &dyn Fn(&mut zip::ZipWriter<std::fs::File>)| {
+            let path = dir.join(name);
+            let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+            extra(&mut zip);
+            let mut original = original.clone();
+            for i in 0..original.len() {
+                let entry = original.by_index(i).unwrap();
+                if !(replaced && entry.name().unwrap() == binary) {
+                    zip.raw_copy_file(entry).unwrap();
+                }
             }
-        }
-        zip.finish().unwrap();
-        path
-    };
+            zip.finish().unwrap();
+            path
+        };
     let target = outside.to_string_lossy().into_owned();
     // A link to a directory outside, then a file "through" it.
     let through_link = copy_with("link-dir.fmu", false, &|zip| {
@@ -92,10 +93,15 @@ fn symbolic_links_and_escaping_entries_are_refused() {
     assert!(message.contains("symbolic link"), "{message}");
     // A link in place of the binary.
     let link_binary = copy_with("link-binary.fmu", true, &|zip| {
-        zip.add_symlink(binary.as_str(), "/bin/sh", options()).unwrap();
+        zip.add_symlink(binary.as_str(), "/bin/sh", options())
+            .unwrap();
     });
     assert!(refused(&link_binary).contains("symbolic link"));
-    for evil in ["../escaped.txt", "a/../../escaped.txt", "/tmp/sfmu-escaped-absolute.txt"] {
+    for evil in [
+        "../escaped.txt",
+        "a/../../escaped.txt",
+        "/tmp/sfmu-escaped-absolute.txt",
+    ] {
         let archive = copy_with("evil.fmu", false, &|zip| {
             zip.start_file(evil, options()).unwrap();
             zip.write_all(b"gotcha").unwrap();
@@ -103,7 +109,11 @@ fn symbolic_links_and_escaping_entries_are_refused() {
         let message = refused(&archive);
         assert!(message.contains("outside"), "{evil}: {message}");
     }
-    assert_eq!(std::fs::read_dir(&outside).unwrap().count(), 0, "written through a link");
+    assert_eq!(
+        std::fs::read_dir(&outside).unwrap().count(),
+        0,
+        "written through a link"
+    );
     assert!(!dir.join("escaped.txt").exists());
     assert!(!std::env::temp_dir().join("escaped.txt").exists());
     assert!(!Path::new("/tmp/sfmu-escaped-absolute.txt").exists());
@@ -146,7 +156,10 @@ fn a_missing_binary_is_named() {
     }
     zip.finish().unwrap();
     let message = refused(&archive);
-    assert!(message.contains(&format!("binaries/linux64/{identifier}.so")), "{message}");
+    assert!(
+        message.contains(&format!("binaries/linux64/{identifier}.so")),
+        "{message}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -158,8 +171,11 @@ fn damaged_model_descriptions_give_errors_not_panics() {
     let (bytes, _) = a_packed_fmu();
     let mut original = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
     let mut xml = String::new();
-    std::io::Read::read_to_string(&mut original.by_name("modelDescription.xml").unwrap(), &mut xml)
-        .unwrap();
+    std::io::Read::read_to_string(
+        &mut original.by_name("modelDescription.xml").unwrap(),
+        &mut xml,
+    )
+    .unwrap();
     let xml = xml.into_bytes();
     let edits = prop::collection::vec((any::<prop::sample::Index>(), any::<u8>(), 0u8..4), 1..8);
     let mut runner = TestRunner::new_with_rng(
@@ -177,7 +193,9 @@ fn damaged_model_descriptions_give_errors_not_panics() {
         .run(&edits, |edits| {
             let mut text = xml.clone();
             for (at, byte, how) in edits {
-                let i = at.index(text.len().max(1)).min(text.len().saturating_sub(1));
+                let i = at
+                    .index(text.len().max(1))
+                    .min(text.len().saturating_sub(1));
                 match how {
                     0 => text[i] = byte,
                     1 => {
@@ -216,7 +234,10 @@ fn damaged_model_descriptions_give_errors_not_panics() {
         .unwrap();
     let (opened, refusals) = (opened.get(), refusals.get());
     eprintln!("{refusals} damaged descriptions refused, {opened} still valid");
-    assert!(refusals > 100, "only {refusals} of 150 damaged descriptions refused");
+    assert!(
+        refusals > 100,
+        "only {refusals} of 150 damaged descriptions refused"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -239,6 +260,10 @@ fn a_failed_pack_leaves_the_existing_fmu_and_no_partial_file() {
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(left, vec![format!("{}.fmu", info.model_identifier)], "{left:?}");
+    assert_eq!(
+        left,
+        vec![format!("{}.fmu", info.model_identifier)],
+        "{left:?}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

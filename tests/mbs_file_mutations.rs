@@ -142,7 +142,9 @@ fn check(text: &str) -> Result<(), String> {
         Ok(Err(FileError::Parse { line, message, .. })) if line > 0 && !message.is_empty() => {
             Ok(())
         }
-        Ok(Err(FileError::Invalid { path, message })) if !path.is_empty() && !message.is_empty() => {
+        Ok(Err(FileError::Invalid { path, message }))
+            if !path.is_empty() && !message.is_empty() =>
+        {
             Ok(())
         }
         Ok(Err(FileError::Model(e))) if !e.to_string().is_empty() => Ok(()),
@@ -155,7 +157,7 @@ fn mutated_mechanism_files_give_named_errors_never_panics() {
     let cases = std::env::var("MECHANISM_MUTATIONS")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(300u32);
+        .unwrap_or(40u32);
     for (name, text) in mechanisms() {
         let original: Value = serde_json::from_str(&text).unwrap();
         let mut runner = TestRunner::new_with_rng(

@@ -19,14 +19,16 @@ impl RateHistory {
     }
     /// Curvature estimate at time `t` where the rate is `rate`; samples not strictly before `t`
     /// are ignored (a restart), with one usable sample it is the first-order difference.
+    /// Samples closer together than [`MIN_SPACING`] are not differenced (a host's subnormal
+    /// step gave h1 h2 = 0 and a NaN curvature: found by the random-call driver).
     pub fn curvature(&self, t: f64, rate: f64) -> f64 {
         match self.samples {
-            [Some((t1, r1)), Some((t2, r2))] if t2 < t1 && t1 < t => {
+            [Some((t1, r1)), Some((t2, r2))] if t2 + MIN_SPACING < t1 && t1 + MIN_SPACING < t => {
                 let (h1, h2) = (t - t1, t1 - t2);
                 rate * (2.0 * h1 + h2) / (h1 * (h1 + h2)) - r1 * (h1 + h2) / (h1 * h2)
                     + r2 * h1 / (h2 * (h1 + h2))
             }
-            [Some((t1, r1)), _] if t1 < t => (rate - r1) / (t - t1),
+            [Some((t1, r1)), _] if t1 + MIN_SPACING < t => (rate - r1) / (t - t1),
             _ => 0.0,
         }
     }
@@ -36,9 +38,23 @@ impl RateHistory {
     }
 }
 
+/// The least spacing of two samples that are differenced [s].
+const MIN_SPACING: f64 = 1e-9;
+
 #[cfg(test)]
 mod tests {
     use super::RateHistory;
+
+    #[test]
+    fn samples_a_subnormal_step_apart_give_a_finite_curvature() {
+        let mut history = RateHistory::default();
+        history.push(0.0, 0.0);
+        history.push(f64::from_bits(1), 1.0);
+        let c = history.curvature(1e-5, 2.0);
+        // The two-point difference from the latest sample: (2 - 1) / 1e-5.
+        assert!((c - 1e5).abs() < 1e-6, "{c}");
+        assert_eq!(history.curvature(2e-10, 2.0), 0.0);
+    }
 
     #[test]
     fn curvature_is_exact_for_a_cubic_road_at_any_spacing() {

@@ -292,7 +292,10 @@ pub fn instance_in(fmu: &Fmu, state: Reachable, name: &str) -> Option<Instance> 
                 _ => return None,
             };
             let i = instantiated(fmu, name);
-            assert_ok(i.set_real(&[fmu.vr(parameter).unwrap()], &[value]), parameter);
+            assert_ok(
+                i.set_real(&[fmu.vr(parameter).unwrap()], &[value]),
+                parameter,
+            );
             assert_ok(i.enter_initialization_mode(), "fmi2EnterInitializationMode");
             assert_ok(i.exit_initialization_mode(), "fmi2ExitInitializationMode");
             assert_ok(i.set_real(&[fmu.vr(input).unwrap()], &[road]), input);
@@ -319,12 +322,9 @@ pub fn instance_in(fmu: &Fmu, state: Reachable, name: &str) -> Option<Instance> 
                 // the spring carries (the m1 = 2610 kg case, inside the narrowed range).
                 "DoubleWishbone" => &[("m1", 1500.0)],
                 // All four corners on the centre line: no roll, no modal transform.
-                "SuspensionController" => &[
-                    ("y_FL", 0.0),
-                    ("y_FR", 0.0),
-                    ("y_RL", 0.0),
-                    ("y_RR", 0.0),
-                ],
+                "SuspensionController" => {
+                    &[("y_FL", 0.0), ("y_FR", 0.0), ("y_RL", 0.0), ("y_RR", 0.0)]
+                }
                 // An hour of white noise at 10 µs: more samples than the road generates.
                 "FourPosterRoad" => &[("run_length", 3600.0), ("noise_interval", 1e-5)],
                 _ => return None,

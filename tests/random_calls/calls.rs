@@ -376,7 +376,12 @@ fn bytes_arg() -> BoxedStrategy<BytesArg> {
     use BytesArg::*;
     weighted(vec![
         (8, any::<u8>().prop_map(Serialized).boxed()),
-        (2, (any::<u8>(), 0.0..1.0f64).prop_map(|(k, f)| Truncated(k, f)).boxed()),
+        (
+            2,
+            (any::<u8>(), 0.0..1.0f64)
+                .prop_map(|(k, f)| Truncated(k, f))
+                .boxed(),
+        ),
         (
             2,
             (any::<u8>(), any::<u16>(), 1u8..=255)
@@ -384,7 +389,12 @@ fn bytes_arg() -> BoxedStrategy<BytesArg> {
                 .boxed(),
         ),
         (1, Just(Foreign).boxed()),
-        (1, prop::collection::vec(any::<u8>(), 0..64).prop_map(Random).boxed()),
+        (
+            1,
+            prop::collection::vec(any::<u8>(), 0..64)
+                .prop_map(Random)
+                .boxed(),
+        ),
         (1, Just(Empty).boxed()),
         (1, (1u16..).prop_map(Null).boxed()),
     ])
@@ -452,7 +462,14 @@ fn instantiate() -> BoxedStrategy<Call> {
         (12, Just(1u32).boxed()),
         (1, prop_oneof![Just(0u32), Just(2), Just(u32::MAX)].boxed()),
     ]);
-    (name, fmu_type, guid, any::<bool>(), callbacks, any::<bool>())
+    (
+        name,
+        fmu_type,
+        guid,
+        any::<bool>(),
+        callbacks,
+        any::<bool>(),
+    )
         .prop_map(
             |(name, fmu_type, guid, resources, callbacks, logging)| Call::Instantiate {
                 name,
@@ -502,12 +519,14 @@ pub fn call() -> BoxedStrategy<Call> {
                 prop::collection::vec(category, 0..3),
                 prop::bool::weighted(0.05),
             )
-                .prop_map(|(target, on, categories, null_array)| Call::SetDebugLogging {
-                    target,
-                    on,
-                    categories,
-                    null_array,
-                })
+                .prop_map(
+                    |(target, on, categories, null_array)| Call::SetDebugLogging {
+                        target,
+                        on,
+                        categories,
+                        null_array,
+                    },
+                )
                 .boxed(),
         ),
         (
@@ -530,10 +549,30 @@ pub fn call() -> BoxedStrategy<Call> {
         (3, t().prop_map(Call::ExitInitializationMode).boxed()),
         (1, t().prop_map(Call::Terminate).boxed()),
         (2, t().prop_map(Call::Reset).boxed()),
-        (10, (t(), refs(6)).prop_map(|(a, r)| Call::GetReal(a, r)).boxed()),
-        (2, (t(), refs(3)).prop_map(|(a, r)| Call::GetInteger(a, r)).boxed()),
-        (2, (t(), refs(3)).prop_map(|(a, r)| Call::GetBoolean(a, r)).boxed()),
-        (1, (t(), refs(2)).prop_map(|(a, r)| Call::GetString(a, r)).boxed()),
+        (
+            10,
+            (t(), refs(6))
+                .prop_map(|(a, r)| Call::GetReal(a, r))
+                .boxed(),
+        ),
+        (
+            2,
+            (t(), refs(3))
+                .prop_map(|(a, r)| Call::GetInteger(a, r))
+                .boxed(),
+        ),
+        (
+            2,
+            (t(), refs(3))
+                .prop_map(|(a, r)| Call::GetBoolean(a, r))
+                .boxed(),
+        ),
+        (
+            1,
+            (t(), refs(2))
+                .prop_map(|(a, r)| Call::GetString(a, r))
+                .boxed(),
+        ),
         (
             10,
             (t(), values(real_arg()))
@@ -552,7 +591,12 @@ pub fn call() -> BoxedStrategy<Call> {
                 .prop_map(|(a, (r, v))| Call::SetBoolean(a, r, v))
                 .boxed(),
         ),
-        (1, (t(), refs(2)).prop_map(|(a, r)| Call::SetString(a, r)).boxed()),
+        (
+            1,
+            (t(), refs(2))
+                .prop_map(|(a, r)| Call::SetString(a, r))
+                .boxed(),
+        ),
         (
             3,
             (t(), state_arg(), prop::bool::weighted(0.05))
@@ -607,27 +651,32 @@ pub fn call() -> BoxedStrategy<Call> {
         (
             2,
             (t(), bytes_arg(), state_arg(), prop::bool::weighted(0.05))
-                .prop_map(|(target, bytes, into, null_pointer)| {
-                    Call::DeSerializeFmuState {
+                .prop_map(
+                    |(target, bytes, into, null_pointer)| Call::DeSerializeFmuState {
                         target,
                         bytes,
                         into,
                         null_pointer,
-                    }
-                })
+                    },
+                )
                 .boxed(),
         ),
         (
             2,
-            (t(), refs(3), refs(3), prop::collection::vec(real_arg(), 0..4))
-                .prop_map(|(target, unknowns, knowns, seeds)| {
-                    Call::GetDirectionalDerivative {
+            (
+                t(),
+                refs(3),
+                refs(3),
+                prop::collection::vec(real_arg(), 0..4),
+            )
+                .prop_map(
+                    |(target, unknowns, knowns, seeds)| Call::GetDirectionalDerivative {
                         target,
                         unknowns,
                         knowns,
                         seeds,
-                    }
-                })
+                    },
+                )
                 .boxed(),
         ),
         (

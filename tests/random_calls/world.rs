@@ -35,7 +35,10 @@ pub struct Bench {
 
 impl Bench {
     pub fn new(fmus: Vec<Fmu>) -> Self {
-        let facts: Vec<ModelFacts> = fmus.iter().map(|f| ModelFacts::new(f.description())).collect();
+        let facts: Vec<ModelFacts> = fmus
+            .iter()
+            .map(|f| ModelFacts::new(f.description()))
+            .collect();
         let foreign = (0..fmus.len())
             .map(|k| {
                 let other = (k + 1) % fmus.len();
@@ -104,7 +107,9 @@ fn expect(got: Status, allowed: &[Status], what: &str) -> Check {
     if allowed.contains(&got) {
         Ok(())
     } else {
-        fail(format!("{what}: returned {got}, expected one of {allowed:?}"))
+        fail(format!(
+            "{what}: returned {got}, expected one of {allowed:?}"
+        ))
     }
 }
 
@@ -365,8 +370,7 @@ impl<'a> World<'a> {
                     .map(|c| match c {
                         CategoryArg::Declared(k) if !facts.categories.is_empty() => Some(
                             CString::new(
-                                facts.categories[usize::from(*k) % facts.categories.len()]
-                                    .as_str(),
+                                facts.categories[usize::from(*k) % facts.categories.len()].as_str(),
                             )
                             .unwrap(),
                         ),
@@ -508,19 +512,31 @@ impl<'a> World<'a> {
                             c,
                             vr_ptr,
                             n,
-                            if refs.null_values { std::ptr::null_mut() } else { reals.as_mut_ptr() },
+                            if refs.null_values {
+                                std::ptr::null_mut()
+                            } else {
+                                reals.as_mut_ptr()
+                            },
                         ),
                         VariableType::Integer => (api.get_integer)(
                             c,
                             vr_ptr,
                             n,
-                            if refs.null_values { std::ptr::null_mut() } else { ints.as_mut_ptr() },
+                            if refs.null_values {
+                                std::ptr::null_mut()
+                            } else {
+                                ints.as_mut_ptr()
+                            },
                         ),
                         _ => (api.get_boolean)(
                             c,
                             vr_ptr,
                             n,
-                            if refs.null_values { std::ptr::null_mut() } else { ints.as_mut_ptr() },
+                            if refs.null_values {
+                                std::ptr::null_mut()
+                            } else {
+                                ints.as_mut_ptr()
+                            },
                         ),
                     }
                 });
@@ -586,7 +602,11 @@ impl<'a> World<'a> {
                         c,
                         ptr_or_null(&vrs, refs.null_vrs),
                         n,
-                        if refs.null_values { std::ptr::null_mut() } else { out.as_mut_ptr() },
+                        if refs.null_values {
+                            std::ptr::null_mut()
+                        } else {
+                            out.as_mut_ptr()
+                        },
                     )
                 });
                 if !allowed {
@@ -596,7 +616,11 @@ impl<'a> World<'a> {
                     .iter()
                     .all(|&vr| facts.variable(VariableType::String, vr).is_some());
                 let valid = known && !(n > 0 && (refs.null_vrs || refs.null_values));
-                expect(status, &[if valid { Status::Ok } else { Status::Error }], "fmi2GetString")?;
+                expect(
+                    status,
+                    &[if valid { Status::Ok } else { Status::Error }],
+                    "fmi2GetString",
+                )?;
                 if status == Status::Ok && out.iter().any(|p| p.is_null()) {
                     return fail("fmi2GetString returned a NULL string".to_string());
                 }
@@ -618,9 +642,15 @@ impl<'a> World<'a> {
                         ptr_or_null(&xs, refs.null_values),
                     )
                 });
-                self.check_set(status, allowed, slot, VariableType::Real, refs, &vrs, |v, j| {
-                    real_legal(xs[j], v).then_some(Held::Real(xs[j].to_bits()))
-                })
+                self.check_set(
+                    status,
+                    allowed,
+                    slot,
+                    VariableType::Real,
+                    refs,
+                    &vrs,
+                    |v, j| real_legal(xs[j], v).then_some(Held::Real(xs[j].to_bits())),
+                )
             }
             Call::SetInteger(_, refs, values) | Call::SetBoolean(_, refs, values) => {
                 let kind = if matches!(call, Call::SetInteger(..)) {
@@ -670,7 +700,15 @@ impl<'a> World<'a> {
                         ptr_or_null(&values, refs.null_values),
                     )
                 });
-                self.check_set(status, allowed, slot, VariableType::String, refs, &vrs, |_, _| None)
+                self.check_set(
+                    status,
+                    allowed,
+                    slot,
+                    VariableType::String,
+                    refs,
+                    &vrs,
+                    |_, _| None,
+                )
             }
             Call::GetFmuState {
                 into, null_pointer, ..
@@ -695,8 +733,7 @@ impl<'a> World<'a> {
                 let got = handle as usize;
                 let shadow = self.shadow(slot.unwrap());
                 let owned = shadow.holds(given).is_some() && given != 0;
-                if got == 0 || (owned && got != given) || (!owned && shadow.holds(got).is_some())
-                {
+                if got == 0 || (owned && got != given) || (!owned && shadow.holds(got).is_some()) {
                     return fail(format!(
                         "fmi2GetFMUstate into {given:#x} gave {got:#x} (own: {owned})"
                     ));
@@ -720,7 +757,11 @@ impl<'a> World<'a> {
                         expect(status, &[Status::Ok], "fmi2SetFMUstate of an own state")?;
                         shadow.now = snapshot;
                     }
-                    None => expect(status, &[Status::Error], "fmi2SetFMUstate of a foreign state")?,
+                    None => expect(
+                        status,
+                        &[Status::Error],
+                        "fmi2SetFMUstate of a foreign state",
+                    )?,
                 }
                 Ok(status)
             }
@@ -753,7 +794,11 @@ impl<'a> World<'a> {
                     }
                     shadow.states.retain(|(h, _)| *h != given);
                 } else {
-                    expect(status, &[Status::Error], "fmi2FreeFMUstate of a foreign state")?;
+                    expect(
+                        status,
+                        &[Status::Error],
+                        "fmi2FreeFMUstate of a foreign state",
+                    )?;
                 }
                 Ok(status)
             }
@@ -788,14 +833,23 @@ impl<'a> World<'a> {
             Call::SerializeFmuState(_, state, buffer) => {
                 let handle = self.state_handle(state);
                 let mut size = 0usize;
-                if matches!(buffer, BufferArg::Exact | BufferArg::Short | BufferArg::Large) {
+                if matches!(
+                    buffer,
+                    BufferArg::Exact | BufferArg::Short | BufferArg::Large
+                ) {
                     // SAFETY: size is a valid size_t.
                     let s = raw(unsafe {
                         (api.serialized_fmu_state_size)(c, handle as *mut c_void, &mut size)
                     });
                     self.calls += 1;
-                    let own = allowed && handle != 0 && self.shadow(slot.unwrap()).holds(handle).is_some();
-                    expect(s, &[if own { Status::Ok } else { Status::Error }], "size first")?;
+                    let own = allowed
+                        && handle != 0
+                        && self.shadow(slot.unwrap()).holds(handle).is_some();
+                    expect(
+                        s,
+                        &[if own { Status::Ok } else { Status::Error }],
+                        "size first",
+                    )?;
                 }
                 let capacity = match buffer {
                     BufferArg::Exact => size,
@@ -859,9 +913,8 @@ impl<'a> World<'a> {
                     (None, _) => (std::ptr::null(), 0),
                 };
                 // SAFETY: pointer has `size` bytes (or is NULL); out is NULL or a handle variable.
-                let status = raw(unsafe {
-                    (api.deserialize_fmu_state)(c, pointer.cast(), size, out)
-                });
+                let status =
+                    raw(unsafe { (api.deserialize_fmu_state)(c, pointer.cast(), size, out) });
                 if !allowed {
                     return refused(status);
                 }
@@ -869,7 +922,11 @@ impl<'a> World<'a> {
                 let model = self.shadow(k).model;
                 match valid.filter(|(m, _)| *m == model && !*null_pointer) {
                     Some((_, snapshot)) => {
-                        expect(status, &[Status::Ok], "fmi2DeSerializeFMUstate of a good state")?;
+                        expect(
+                            status,
+                            &[Status::Ok],
+                            "fmi2DeSerializeFMUstate of a good state",
+                        )?;
                         let got = handle as usize;
                         let shadow = self.shadow(k);
                         let owned = given != 0 && shadow.holds(given).is_some();
@@ -880,7 +937,11 @@ impl<'a> World<'a> {
                         shadow.states.push((got, snapshot));
                         self.seen.push(got);
                     }
-                    None => expect(status, &[Status::Error], "fmi2DeSerializeFMUstate of bad bytes")?,
+                    None => expect(
+                        status,
+                        &[Status::Error],
+                        "fmi2DeSerializeFMUstate of bad bytes",
+                    )?,
                 }
                 Ok(status)
             }
@@ -905,7 +966,11 @@ impl<'a> World<'a> {
                         ptr_or_null(&kn, knowns.null_vrs),
                         kn.len(),
                         ptr_or_null(&dv, knowns.null_values),
-                        if unknowns.null_values { std::ptr::null_mut() } else { out.as_mut_ptr() },
+                        if unknowns.null_values {
+                            std::ptr::null_mut()
+                        } else {
+                            out.as_mut_ptr()
+                        },
                     )
                 });
                 if !allowed {
@@ -914,9 +979,17 @@ impl<'a> World<'a> {
                 let nulls = (!u.is_empty() && (unknowns.null_vrs || unknowns.null_values))
                     || (!kn.is_empty() && (knowns.null_vrs || knowns.null_values));
                 if !facts.provides_derivatives || nulls {
-                    expect(status, &[Status::Error], "fmi2GetDirectionalDerivative refused")?;
+                    expect(
+                        status,
+                        &[Status::Error],
+                        "fmi2GetDirectionalDerivative refused",
+                    )?;
                 } else {
-                    expect(status, &[Status::Ok, Status::Error], "fmi2GetDirectionalDerivative")?;
+                    expect(
+                        status,
+                        &[Status::Ok, Status::Error],
+                        "fmi2GetDirectionalDerivative",
+                    )?;
                     if status == Status::Ok && out.iter().any(|x| !x.is_finite()) {
                         return fail(format!("derivatives {out:?} returned with fmi2OK"));
                     }
@@ -1174,27 +1247,47 @@ impl<'a> World<'a> {
                 F::GetStatus => (api.get_status)(
                     c,
                     kind,
-                    if null_value { std::ptr::null_mut() } else { &mut status_value },
+                    if null_value {
+                        std::ptr::null_mut()
+                    } else {
+                        &mut status_value
+                    },
                 ),
                 F::GetRealStatus => (api.get_real_status)(
                     c,
                     kind,
-                    if null_value { std::ptr::null_mut() } else { &mut real },
+                    if null_value {
+                        std::ptr::null_mut()
+                    } else {
+                        &mut real
+                    },
                 ),
                 F::GetIntegerStatus => (api.get_integer_status)(
                     c,
                     kind,
-                    if null_value { std::ptr::null_mut() } else { &mut int },
+                    if null_value {
+                        std::ptr::null_mut()
+                    } else {
+                        &mut int
+                    },
                 ),
                 F::GetBooleanStatus => (api.get_boolean_status)(
                     c,
                     kind,
-                    if null_value { std::ptr::null_mut() } else { &mut int },
+                    if null_value {
+                        std::ptr::null_mut()
+                    } else {
+                        &mut int
+                    },
                 ),
                 _ => (api.get_string_status)(
                     c,
                     kind,
-                    if null_value { std::ptr::null_mut() } else { &mut text },
+                    if null_value {
+                        std::ptr::null_mut()
+                    } else {
+                        &mut text
+                    },
                 ),
             }
         });
@@ -1226,7 +1319,9 @@ impl<'a> World<'a> {
                 ));
             }
             if function == F::GetBooleanStatus && int != 0 {
-                return fail(format!("fmi2Terminated status {int}: the FMU never asks to stop"));
+                return fail(format!(
+                    "fmi2Terminated status {int}: the FMU never asks to stop"
+                ));
             }
         }
         Ok(status)
@@ -1311,7 +1406,11 @@ impl<'a> World<'a> {
             }
             (got, _) => fail(format!(
                 "fmi2Instantiate {} (name {name:?}, type {fmu_type}, guid {guid:?}, callbacks {callbacks:?})",
-                if got.is_some() { "created an instance" } else { "returned NULL" }
+                if got.is_some() {
+                    "created an instance"
+                } else {
+                    "returned NULL"
+                }
             )),
         }
     }
@@ -1355,10 +1454,18 @@ impl<'a> World<'a> {
             let i = &slot.instance;
             let what = |call: &str| format!("after the sequence, {call}");
             expect(i.reset(), &[Status::Ok], &what("fmi2Reset"))?;
-            expect(i.setup_experiment(None, 0.0, None), &[Status::Ok], &what("setup"))?;
+            expect(
+                i.setup_experiment(None, 0.0, None),
+                &[Status::Ok],
+                &what("setup"),
+            )?;
             expect(i.enter_initialization_mode(), &[Status::Ok], &what("enter"))?;
             expect(i.exit_initialization_mode(), &[Status::Ok], &what("exit"))?;
-            expect(i.do_step(0.0, 1e-3, true), &[Status::Ok], &what("fmi2DoStep"))?;
+            expect(
+                i.do_step(0.0, 1e-3, true),
+                &[Status::Ok],
+                &what("fmi2DoStep"),
+            )?;
             let facts = &self.bench.facts[slot.shadow.model];
             let outputs: Vec<u32> = facts
                 .of_type(VariableType::Real)
@@ -1381,9 +1488,13 @@ fn resolve_vrs(facts: &ModelFacts, kind: VariableType, refs: &[VrArg]) -> Vec<u3
     let typed = facts.of_type(kind);
     refs.iter()
         .map(|r| match *r {
-            VrArg::Var(k) if !typed.is_empty() => typed[usize::from(k) % typed.len()].value_reference,
+            VrArg::Var(k) if !typed.is_empty() => {
+                typed[usize::from(k) % typed.len()].value_reference
+            }
             VrArg::Var(k) => 1_000_000 + u32::from(k),
-            VrArg::AnyVar(k) => facts.variables[usize::from(k) % facts.variables.len()].value_reference,
+            VrArg::AnyVar(k) => {
+                facts.variables[usize::from(k) % facts.variables.len()].value_reference
+            }
             VrArg::Raw(x) => x,
         })
         .collect()

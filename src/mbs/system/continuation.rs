@@ -67,7 +67,13 @@ impl System {
         for _ in 0..MAX_SOLVES {
             let next = (s + ds).min(1.0);
             let before = self.snapshot();
-            let rotations: Vec<_> = self.state.bodies.as_slice().iter().map(|b| *b.rotation()).collect();
+            let rotations: Vec<_> = self
+                .state
+                .bodies
+                .as_slice()
+                .iter()
+                .map(|b| *b.rotation())
+                .collect();
             for &(p, _, from, to) in &path {
                 self.set_parameter(p, along(from, to, next))?;
             }
@@ -121,7 +127,9 @@ impl System {
         }
         let names: Vec<String> = path
             .iter()
-            .map(|&(_, name, from, to)| format!("{name} {from} -> {to} (reached {})", along(from, to, s)))
+            .map(|&(_, name, from, to)| {
+                format!("{name} {from} -> {to} (reached {})", along(from, to, s))
+            })
             .collect();
         Err(MbsError::Parameter {
             path: names.join(", "),
