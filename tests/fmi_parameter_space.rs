@@ -160,9 +160,9 @@ fn run(fmu: &Fmu, vars: &[ScalarVariable], design: &Design) -> (Outcome, f64) {
         instance
             .log()
             .iter()
-            .filter(|r| r.status != Status::Ok)
+            .rev()
+            .find(|r| r.status != Status::Ok)
             .map(|r| r.message.clone())
-            .last()
             .unwrap_or_default()
     };
     let status = instance.exit_initialization_mode();

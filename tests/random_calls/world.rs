@@ -394,7 +394,7 @@ impl<'a> World<'a> {
                 if !allowed {
                     return refused(status);
                 }
-                let valid = !(*null_array && !pointers.is_empty())
+                let valid = (!*null_array || pointers.is_empty())
                     && categories.iter().all(|c| match c {
                         CategoryArg::Declared(_) => !facts.categories.is_empty(),
                         _ => false,
@@ -1057,7 +1057,7 @@ impl<'a> World<'a> {
         let facts = self.facts_of(slot);
         let state = self.shadow(k).now.state;
         let mut accepted = Vec::new();
-        let mut valid = !(vrs.len() > 0 && (refs.null_vrs || refs.null_values));
+        let mut valid = vrs.is_empty() || !(refs.null_vrs || refs.null_values);
         for (j, &vr) in vrs.iter().enumerate() {
             match facts.variable(kind, vr) {
                 Some(v) if settable(v, state) => match value(v, j) {
