@@ -50,8 +50,9 @@ pub fn pack_model(info: &ModelInfo, library: &Path, out_dir: &Path) -> Result<Pa
         info.model_identifier,
         std::process::id()
     ));
-    let written = write_archive(info, &description, &binary, &partial)
-        .and_then(|()| std::fs::rename(&partial, &path).map_err(|e| format!("{}: {e}", path.display())));
+    let written = write_archive(info, &description, &binary, &partial).and_then(|()| {
+        std::fs::rename(&partial, &path).map_err(|e| format!("{}: {e}", path.display()))
+    });
     if let Err(e) = written {
         let _ = std::fs::remove_file(&partial);
         return Err(e);
@@ -67,8 +68,7 @@ fn write_archive(
     partial: &Path,
 ) -> Result<(), String> {
     let path = partial;
-    let file =
-        std::fs::File::create(partial).map_err(|e| format!("{}: {e}", partial.display()))?;
+    let file = std::fs::File::create(partial).map_err(|e| format!("{}: {e}", partial.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let options = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
