@@ -452,8 +452,8 @@
     </ScalarVariable>
     <!-- index 79 -->
     <ScalarVariable name="max_step" valueReference="1101" causality="parameter" variability="fixed"
-        description="Largest internal step of the multibody integration; a communication step is split into equal substeps no longer than this">
-      <Real unit="s" start="0.001" min="1e-06" max="0.01"/>
+        description="Largest internal step of the multibody integration; a communication step is split into equal substeps no longer than this, at most 100000 of them (a longer communication step is refused with fmi2Error); at least 0.2 ms, five times finer than the 1 ms default: finer steps only multiply the computing time (each run of the parameter-space sweep must stay within ten times the default run)">
+      <Real unit="s" start="0.001" min="0.0002" max="0.01"/>
     </ScalarVariable>
     <!-- index 80 -->
     <ScalarVariable name="speed" valueReference="1102" causality="parameter" variability="fixed"

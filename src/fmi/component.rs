@@ -34,6 +34,8 @@ trait DynModel {
     fn initialize(&mut self, start_time: f64, logger: &Logger) -> Result<(), ModelError>;
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepFailure>;
     fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, ModelError>;
+    fn outputs_unavailable(&self) -> Option<String>;
+    fn check_step(&self, step: f64) -> Result<(), String>;
     fn clone_box(&self) -> Box<dyn DynModel>;
     fn save(&self) -> Box<dyn Any + Send>;
     /// Saves into `state` if it is a state of this model type (allocation-free then).
@@ -97,6 +99,12 @@ impl<M: Model> DynModel for ModelBox<M> {
                 function: "fmi2GetDirectionalDerivative",
             }),
         }
+    }
+    fn outputs_unavailable(&self) -> Option<String> {
+        self.0.outputs_unavailable()
+    }
+    fn check_step(&self, step: f64) -> Result<(), String> {
+        self.0.check_step(step)
     }
     fn clone_box(&self) -> Box<dyn DynModel> {
         Box::new(ModelBox(self.0.clone()))
@@ -521,12 +529,38 @@ impl Component {
         for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
             // The model's typed getter knows exactly the Real value references of the model
             // description (both come from it): `None` is an unknown reference.
-            *slot = self
+            let value = self
                 .model
                 .get_real(vr)
                 .ok_or_else(|| Self::unknown("fmi2GetReal", VariableKind::Real, vr))?;
+            *slot = if value.is_finite() {
+                value
+            } else {
+                return Err(self.not_finite("fmi2GetReal", self.real_name(vr)));
+            };
         }
         Ok(())
+    }
+
+    /// A Real leaves the FMU with fmi2OK only if it is finite; otherwise fmi2Error naming the
+    /// variable and why the model has no value for it.
+    /// The error for a Real the model could not compute (a value never leaves non-finite).
+    #[cold]
+    fn not_finite(&self, function: &str, name: &str) -> FmiError {
+        FmiError::error(format!(
+            "{function}: \"{name}\" has no finite value in state {}: {}",
+            self.clock.state.name(),
+            self.model
+                .outputs_unavailable()
+                .unwrap_or_else(|| "the model could not compute it".to_string())
+        ))
+    }
+
+    #[cold]
+    fn real_name(&self, vr: u32) -> &'static str {
+        self.table
+            .variable(VariableKind::Real, vr)
+            .map_or("?", |v| v.name)
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> FmiResult {
@@ -590,6 +624,9 @@ impl Component {
                 end = stop;
             }
         }
+        self.model
+            .check_step(end - now)
+            .map_err(|e| FmiError::error(format!("fmi2DoStep: {e}")))?;
         // No refresh of the outputs first: a model's step depends on its state and inputs only,
         // and it leaves its outputs consistent with the state it reaches.
         match self.model.do_step(now, end - now, &self.logger) {

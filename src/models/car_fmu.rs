@@ -949,6 +949,10 @@ macro_rules! car_lifecycle {
             self.core.initialize(start_time, logger)
         }
 
+        fn check_step(&self, step: f64) -> Result<(), String> {
+            $crate::models::check_internal_steps(step, self.core.values.max_step)
+        }
+
         fn do_step(
             &mut self,
             time: f64,

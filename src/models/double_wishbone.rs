@@ -33,6 +33,7 @@ pub const BINDINGS: [(Real, &str); 9] = [
     (Real::Nt, "tyre.damping"),
     (Real::Ls0, "spring.free_length"),
 ];
+
 /// The Boolean parameter `tyre_liftoff` sets this path (0 / 1).
 pub const LIFTOFF_PATH: &str = "tyre.unilateral";
 
@@ -125,6 +126,7 @@ impl DoubleWishbone {
             }
             Err(e) => {
                 self.car = None;
+                self.outputs = None;
                 self.build_error = Some(format!("no static equilibrium for these parameters: {e}"));
             }
         }
@@ -368,6 +370,18 @@ impl Model for DoubleWishbone {
             )
         });
         Ok(())
+    }
+
+    fn outputs_unavailable(&self) -> Option<String> {
+        self.outputs.is_none().then(|| {
+            self.build_error
+                .clone()
+                .unwrap_or_else(|| "the quarter car is not built yet".to_string())
+        })
+    }
+
+    fn check_step(&self, step: f64) -> Result<(), String> {
+        super::check_internal_steps(step, self.values.max_step)
     }
 
     /// Inside the step the road follows z_road + dz_road τ + ½ c τ² (τ = t − t_k), with the

@@ -11,6 +11,24 @@ pub mod suspension_controller;
 use crate::fmi::Component;
 use crate::fmi::ffi::ModelEntry;
 
+/// A communication step of the multibody models may take at most this many internal steps
+/// (100 s at a max_step of 1 ms, some seconds to half a minute of computing): a longer one is
+/// refused, not run for unbounded time.
+const MAX_INTERNAL_STEPS: f64 = 1e5;
+
+/// The check of [`crate::fmi::Model::check_step`] for a model whose communication step is
+/// split into internal steps no longer than `max_step`.
+pub fn check_internal_steps(step: f64, max_step: f64) -> Result<(), String> {
+    let internal_steps = step / max_step;
+    if internal_steps > MAX_INTERNAL_STEPS {
+        return Err(format!(
+            "a communication step of {step} s needs {internal_steps:.3e} internal steps of \
+             max_step = {max_step} s, more than the {MAX_INTERNAL_STEPS:e} one step may take"
+        ));
+    }
+    Ok(())
+}
+
 /// Every model the shared library can instantiate.
 pub static REGISTRY: &[ModelEntry] = &[
     ModelEntry {

@@ -51,6 +51,11 @@ impl Component {
         dv_unknown: &mut [f64],
     ) -> FmiResult {
         const F: &str = "fmi2GetDirectionalDerivative";
+        if !self.info.provides_directional_derivative {
+            return Err(FmiError::error(format!(
+                "{F}: not provided (providesDirectionalDerivative = false)"
+            )));
+        }
         for &vr in unknowns {
             self.unknown_info(F, vr)?;
         }
@@ -84,6 +89,9 @@ impl Component {
                         .map_err(|e| FmiError::error(format!("{F}: {e}")))?
                         * dv;
                 }
+            }
+            if !sum.is_finite() {
+                return Err(self.not_finite(F, self.lookup(F, VariableKind::Real, unknown)?.name));
             }
             *slot = sum;
         }

@@ -205,6 +205,7 @@ mod tests {
         log_categories: &[],
         outputs: &[],
         initial_unknowns: &[],
+        provides_directional_derivative: false,
     };
 
     #[test]
