@@ -302,7 +302,14 @@ fn every_design_in_the_declared_ranges_ends_finite_or_with_a_named_cause() {
         "| FMU | parameters | designs run (of drawn) | completed | refused at initialization (cause: count) | stopped in a step (cause: count) | nominal run | worst run |".to_string(),
         "|---|---|---|---|---|---|---|---|".to_string(),
     ];
+    // The car FMUs (about 90 parameters each, a design's run 50-100 times a quarter car's)
+    // need minutes for their screening: opt-in with PARAMETER_ALL=1 (README, "Long runs").
+    let all_models = std::env::var("PARAMETER_ALL").is_ok_and(|v| v == "1");
     for fmu in open_all() {
+        if !all_models && ["CarPlant", "SemiActiveCar"].contains(&fmu.model_name()) {
+            eprintln!("{}: skipped (PARAMETER_ALL=1 sweeps it)", fmu.model_name());
+            continue;
+        }
         let vars = parameters(&fmu);
         assert!(!vars.is_empty(), "{}: no parameter", fmu.model_name());
         let start = start_design(&vars);
