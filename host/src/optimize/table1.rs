@@ -138,6 +138,7 @@ pub fn run(options: &Table1Options) -> Result<Table1, String> {
         ("optimised_comfort", 1.0, comfort.best.design.clone()),
         ("optimised_handling", 1.0, handling.best.design.clone()),
     ];
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let threads = options.run.threads.unwrap_or_else(super::default_threads);
     let mut rows = Vec::new();
     let mut unseen = Vec::new();
@@ -175,12 +176,10 @@ pub fn run(options: &Table1Options) -> Result<Table1, String> {
         let mut history = record_case(&setup, &cache, &cases[0])?;
         add_force_ratios(&mut history)?;
         let csv = dir.join(format!("table1_{configuration}_history.csv"));
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         history.write_csv(&csv).map_err(|e| e.to_string())?;
         files.push(csv);
         histories.push((configuration, history));
     }
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let csv = dir.join("table1.csv");
     let mut text = String::from("configuration,comfort_rms,handling_pct\n");
     for r in &rows {
