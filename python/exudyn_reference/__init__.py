@@ -16,5 +16,5 @@ from .runner import (simulate, static_equilibrium, eigenvalues, growth_rate, sol
                      step_convergence, relative_rms_error, rms, REFERENCE_STEP,
                      OUTPUT_INTERVAL, OUTPUT_NAMES, REFERENCE_NEWTON, EXUDYN_DEFAULT_NEWTON)
 from . import runner, full_car
-from .fmu import run_fmu, default_fmu_path, FMU_OUTPUTS
+from .fmu import run_fmu, default_fmu_path, reference_arguments, FMU_OUTPUTS, REACTION_OUTPUTS
 __all__ = [n for n in dir() if not n.startswith("_")]

@@ -52,6 +52,8 @@ MECHANISM_FILES = {
 #: paper body number -> body name in the mechanism file
 BODY_NAMES = {1: "chassis_quarter", 2: "upper_arm", 3: "knuckle_wheel", 4: "lower_arm"}
 JOINT_KEYS = ("J1", "J2", "J3", "J4", "J5")
+#: the spherical joints (Exudyn ObjectJointSpherical); the others are ObjectJointGeneric
+SPHERICAL_JOINTS = ("J3", "J4")
 
 
 def coil_over(mech):
@@ -130,6 +132,7 @@ class QuarterCarModel:
     nodes: dict                   # 1..4 -> NodeIndex
     joints: dict                  # J1..J5 -> ObjectIndex
     joint_free: dict              # J1..J5 -> list of free local axes (0..5)
+    joint_first: dict             # J1..J5 -> paper number of the joint's first body (0 ground)
     spring: object                # the coil spring connector (with the damping if no damper)
     damper: object                # the linear damper connector on S1-S4, or None
     tyre: object
@@ -139,11 +142,13 @@ class QuarterCarModel:
 
 def build_model(params: Params | None = None, road=None, joint_a: str = "revolute",
                 tyre_liftoff: bool = False, add_sensors: bool = True,
-                sensor_period: float = 1e-3) -> QuarterCarModel:
+                sensor_period: float = 1e-3, mechanism: str | None = None) -> QuarterCarModel:
     """Create and assemble the Exudyn quarter car.
 
     ``road``: callable object with ``scalar(t) -> (z_A, dz_A)`` (see road.py);
-    None = flat road.
+    None = flat road. ``mechanism``: None, the file of ``joint_a`` (``MECHANISM_FILES``); or a
+    mechanism file whose joint at a (J5) is given ``joint_a``'s type, as the DoubleWishbone FMU's
+    ``joint_a`` switches ``double_a_arm.json`` (which keeps its separate damper element).
     """
     from .road import StaticRoad
 
@@ -151,7 +156,8 @@ def build_model(params: Params | None = None, road=None, joint_a: str = "revolut
         raise ValueError(f"joint_a must be one of {list(MECHANISM_FILES)}")
     p = params if params is not None else Params.from_mechanism()
     road = road if road is not None else StaticRoad()
-    mech = p.apply(load_mechanism(MECHANISM_FILES[joint_a]))
+    mech = p.apply(load_mechanism(mechanism or MECHANISM_FILES[joint_a]))
+    mech.joints[JOINT_KEYS.index("J5")]["type"] = joint_a
     spring, damper = coil_over(mech)
     tyre = tyre_element(mech)
     tyre["unilateral"] = bool(tyre_liftoff)
@@ -166,9 +172,11 @@ def build_model(params: Params | None = None, road=None, joint_a: str = "revolut
     names = [j["name"] for j in mech.joints]
     joints = {k: built.joints[n] for k, n in zip(JOINT_KEYS, names)}
     free = {k: built.joint_free[n] for k, n in zip(JOINT_KEYS, names)}
+    number = {n: i for i, n in BODY_NAMES.items()} | {"ground": 0}
+    first = {k: number[j["body1"]] for k, j in zip(JOINT_KEYS, mech.joints)}
     model = QuarterCarModel(SC=built.sc, mbs=mbs, params=p, joint_a=joint_a,
                             tyre_liftoff=tyre_liftoff, road=road, hp=hp, com=com, bodies=bodies,
-                            nodes=nodes, joints=joints, joint_free=free,
+                            nodes=nodes, joints=joints, joint_free=free, joint_first=first,
                             spring=built.forces[spring["name"]],
                             damper=built.forces[damper["name"]] if damper else None,
                             tyre=built.forces[tyre["name"]], road_fn=built.road_fn[tyre["name"]])
@@ -193,12 +201,23 @@ def build_model(params: Params | None = None, road=None, joint_a: str = "revolut
         if model.damper is not None:
             S["Fd"] = mbs.AddSensor(SensorObject(objectNumber=model.damper, outputVariableType=ot.Force, **kw))
         for name, oj in joints.items():
-            otd = ot.Displacement if name in ("J3", "J4") else ot.DisplacementLocal
+            otd = ot.Displacement if name in SPHERICAL_JOINTS else ot.DisplacementLocal
             S[f"{name}_disp"] = mbs.AddSensor(SensorObject(objectNumber=oj,
                                                            outputVariableType=otd, **kw))
             if name in ("J1", "J2", "J5"):
                 S[f"{name}_rot"] = mbs.AddSensor(SensorObject(objectNumber=oj,
                                                               outputVariableType=ot.Rotation, **kw))
+            # reaction force (see runner.collect): spherical joints give it in global axes,
+            # generic joints in the frame of their first marker, which turns with that body
+            otf = ot.Force if name in SPHERICAL_JOINTS else ot.ForceLocal
+            S[f"{name}_F"] = mbs.AddSensor(SensorObject(objectNumber=oj,
+                                                        outputVariableType=otf, **kw))
+        for i in (1, 2, 3, 4):
+            S[f"acc{i}"] = mbs.AddSensor(SensorNode(nodeNumber=nodes[i],
+                                                    outputVariableType=ot.Acceleration, **kw))
+        for i in sorted({b for b in first.values() if b}):
+            S[f"R{i}"] = mbs.AddSensor(SensorNode(nodeNumber=nodes[i],
+                                                  outputVariableType=ot.RotationMatrix, **kw))
         # out-of-plane motion monitors (neutral modes, should stay exactly 0)
         S["p3"] = mbs.AddSensor(SensorNode(nodeNumber=nodes[3], outputVariableType=ot.Position, **kw))
         S["rot3"] = mbs.AddSensor(SensorNode(nodeNumber=nodes[3], outputVariableType=ot.Rotation, **kw))

@@ -9,7 +9,7 @@ import numpy as np
 import exudyn as exu
 
 from .linearise import constrained_modes
-from .model import Params, build_model
+from .model import Params, build_model, SPHERICAL_JOINTS
 from .road import make_road
 
 #: step size that met the < 0.05 % RMS step-halving criterion on all road cases
@@ -87,12 +87,18 @@ class StaticResult:
     tyre_force: float         # push-up positive
     max_displacement: float   # max |q| of the ODE2 coordinates away from design
     q: np.ndarray
+    travel: float = 0.0       # wheel centre relative to the chassis, bump positive, 0 at design
+    reactions: dict = None    # reaction_<J>_<axis> as in ``joint_reactions``
 
 
-def static_equilibrium(params: Params | None = None, joint_a: str = "revolute") -> StaticResult:
-    """Static solution on a flat road (for the hand_calc checks)."""
+def static_equilibrium(params: Params | dict | None = None, joint_a: str = "revolute",
+                       mechanism: str | None = None, tyre_liftoff: bool = False) -> StaticResult:
+    """Static solution on a flat road (``mechanism`` as in ``build_model``)."""
+    if isinstance(params, dict):
+        params = Params.from_mechanism(**params)
     p = params if params is not None else Params.from_mechanism()
-    model = build_model(p, None, joint_a=joint_a, add_sensors=False)
+    model = build_model(p, None, joint_a=joint_a, tyre_liftoff=tyre_liftoff, add_sensors=False,
+                        mechanism=mechanism)
     solve_static(model)
     mbs = model.mbs
     ot = exu.OutputVariableType
@@ -105,9 +111,17 @@ def static_equilibrium(params: Params | None = None, joint_a: str = "revolute") 
     Fs = float(Fvec @ dvec) / float(np.ravel(L)[0])
     z1 = mbs.GetNodeOutput(model.nodes[1], ot.Position, exu.ConfigurationType.Current)[2]
     Ft = p.Kt * (p.R0 - zW)
+    kind = {j: ot.Force if j in SPHERICAL_JOINTS else ot.ForceLocal for j in model.joints}
+    cfg = exu.ConfigurationType.Current
+    reactions = joint_reactions(
+        model, lambda jn: np.reshape(mbs.GetObjectOutput(model.joints[jn], kind[jn], cfg), (1, 3)),
+        lambda b: np.reshape(mbs.GetNodeOutput(model.nodes[b], ot.RotationMatrix, cfg), (1, 3, 3)),
+        solver="static")
+    travel = (zW - z1) - (model.hp["W"][2] - model.com[1][2])
     return StaticResult(z1=float(z1), z_wheel=float(zW), spring_length=float(np.ravel(L)[0]),
                         spring_force=float(np.ravel(Fs)[0]), tyre_force=float(Ft),
-                        max_displacement=float(np.max(np.abs(q))), q=q)
+                        max_displacement=float(np.max(np.abs(q))), q=q, travel=float(travel),
+                        reactions={k: float(v[0]) for k, v in reactions.items()})
 
 
 def eigenvalues(params: Params | None = None, joint_a: str = "revolute",
@@ -169,13 +183,13 @@ def simulate(road="step", t_end: float = 3.0, h: float = REFERENCE_STEP,
              tyre_liftoff: bool = False, initial: str = "design",
              out_dt: float = OUTPUT_INTERVAL, rho: float = SPECTRAL_RADIUS,
              spin_perturbation: float = 0.0, return_model: bool = False,
-             newton: tuple = REFERENCE_NEWTON):
+             newton: tuple = REFERENCE_NEWTON, mechanism: str | None = None):
     """Simulate the quarter car; return dict of numpy arrays on the grid k*out_dt.
 
     ``initial='design'``: start at the design position with zero velocity
     (the spec's initial condition; a static equilibrium for the spec
     parameters). ``initial='static'``: start at the static equilibrium of the
-    given parameters on the road height z_A(0).
+    given parameters on the road height z_A(0). ``mechanism``: see ``build_model``.
     Keys: time, z_road, dz_road and ``OUTPUT_NAMES``; plus 'wall_time' [s]
     (time spent in mbs.SolveDynamic) and monitors of out-of-plane motion.
     """
@@ -187,7 +201,7 @@ def simulate(road="step", t_end: float = 3.0, h: float = REFERENCE_STEP,
     if abs(ratio - round(ratio)) > 1e-9:
         raise ValueError("out_dt must be an integer multiple of h")
     model = build_model(p, road, joint_a=joint_a, tyre_liftoff=tyre_liftoff,
-                        sensor_period=out_dt)
+                        sensor_period=out_dt, mechanism=mechanism)
     mbs = model.mbs
     if initial == "static":
         solve_static(model, 0.0)
@@ -269,9 +283,46 @@ def collect(model, t_end, out_dt):
                     continue
                 viol = np.maximum(viol, np.abs(get(f"{jn}_rot", 1 + i)))
     out["constraint_violation"] = viol
+    for i in (1, 2, 3, 4):
+        out[f"acc{i}"] = np.stack([get(f"acc{i}", c) for c in (1, 2, 3)], axis=1)
+    out["spring_direction"] = dvec.T / out["spring_length"][:, None]    # unit vector S1 -> S4
+    out.update(joint_reactions(
+        model, lambda jn: np.stack([get(f"{jn}_F", c) for c in (1, 2, 3)], axis=1),
+        lambda b: np.stack([get(f"R{b}", 1 + c) for c in range(9)], axis=1).reshape(-1, 3, 3)))
     out["knuckle_x"] = get("p3", 1)
     out["lower_arm_x"] = get("p4", 1)
     out["knuckle_rot_z"] = get("rot3", 3)
+    return out
+
+
+#: Sign that turns Exudyn's joint force output into the force on the joint's second body (the
+#: body of marker 1): the static and the dynamic solver report their Lagrange multipliers with
+#: opposite signs (measured on a body hanging from the ground by a spherical joint, the ground as
+#: marker 0, gravity -10 N: Force (0, 0, +10) after SolveStatic, (0, 0, -10) after SolveDynamic
+#: with generalised-alpha; both flip with the marker order).
+REACTION_SIGN = {"static": 1.0, "dynamic": -1.0}
+
+
+def joint_reactions(model, force, rotation, solver="dynamic"):
+    """The joints' reaction forces in the FMU's convention: ``reaction_<J>_<x|y|z>``, the force
+    the joint applies to its second body (the file's ``body2``, Exudyn's marker 1), global axes.
+
+    ``force(joint key)``: Exudyn's force output of the joint, shape (n, 3); ``rotation(body
+    number)``: that body's rotation matrices, shape (n, 3, 3). Spherical joints (J3, J4) give the force as ``Force`` in global axes. Generic joints
+    (J1, J2, J5) give it as ``ForceLocal`` in the frame of marker 0: global at design, then
+    turning with the first body, so it is rotated to global axes by that body's rotation matrix
+    (the ground for J1, the chassis for J2, which only translates, and the lower arm for J5).
+    Then ``REACTION_SIGN[solver]``. ``test_exudyn_reactions_balance_every_body`` checks the
+    mapping by Newton's law on each of the four bodies, ``test_exudyn_static_reactions`` the
+    static one against the hand calculation of the joints' loads."""
+    out = {}
+    for jn in model.joints:
+        f = force(jn)
+        b = model.joint_first[jn]
+        if jn not in SPHERICAL_JOINTS and b:
+            f = np.einsum("nij,nj->ni", rotation(b), f)
+        for c, axis in enumerate("xyz"):
+            out[f"reaction_{jn}_{axis}"] = REACTION_SIGN[solver] * f[:, c]
     return out
 
 

@@ -3,22 +3,19 @@
 Two groups of tests:
 
 * ``test_exudyn_*``: checks of the Exudyn model (built from ``mechanisms/double_a_arm.json``) on
-  its own against the analytic figures below (static balance, the planar linearisation) and the
-  known behaviour of the paper's cylindrical joint. They need no FMU.
-* ``test_fmu_*``: run ``fmu/DoubleWishbone.fmu`` through ``fmpy.simulate_fmu``
-  (inputs z_road, dz_road as a structured array, 1 ms output and communication
-  interval) and the Exudyn model on the same road. They FAIL (do not skip)
-  when the FMU file is missing: build it with ``cargo run --release -- pack``.
+  its own against the analytic figures below (static balance, the planar linearisation), the
+  known behaviour of the paper's cylindrical joint, and Newton's law for its joint reactions.
+  They need no FMU.
+* ``test_fmu_matches_exudyn``: runs ``fmu/DoubleWishbone.fmu`` through ``fmpy.simulate_fmu``
+  (inputs z_road, dz_road as a structured array, 1 ms output and communication interval) and the
+  Exudyn model on the same road, from Exudyn's own static equilibrium, and compares a1,
+  tyre_force, z1, v1, z_wheel, spring_length, travel, spring_force, damper_force, the fifteen
+  joint reaction components, constraint_violation and velocity_violation. It FAILS (does not
+  skip) when the FMU file is missing: build it with ``cargo run --release -- pack``.
 
-Error measure: e = RMS(fmu - exudyn) / RMS(exudyn - static), i.e. relative to
-the *dynamic part* of the signal. The static value is subtracted before taking
-the signal RMS. Static values come from the static equilibrium of the same
-parameters on a flat road: a1 -> 0, tyre_force -> (m1+m2+m3+m4) g, z1, z_wheel,
-spring_force -> Exudyn static solution, damper_force -> 0. Limits: a1 and tyre_force < 0.5 %
-(the acceptance criterion). z1, z_wheel, spring_force, damper_force < 1 % (checked, looser).
-spring_force and damper_force are the coil spring's and the damper's tensions along S1-S4 (the
-mechanism file's elements "spring" and "damper").
-Also constraint_violation < 1e-8.
+The cases, the error measure and the tolerances with their justification are in
+``double_wishbone_cases.py``; parameter variations and the static start are in
+``test_double_wishbone_variants.py``.
 
 Outputs: results/double_wishbone_vs_exudyn_<case>.png (plots) and
 results/double_wishbone_vs_exudyn.csv (one row per case and signal).
@@ -28,44 +25,24 @@ Run:  <venv>/bin/python -m pytest tests/python/test_double_wishbone_exudyn.py -v
 """
 from __future__ import annotations
 
-import os
-import sys
-from functools import lru_cache
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "python"))
+import double_wishbone_cases as dc
+from double_wishbone_cases import er, case
 
-import exudyn_reference as er  # noqa: E402
-from exudyn_reference.fmu import run_fmu, default_fmu_path  # noqa: E402
-
-RESULTS = ROOT / "results"
-CSV_PATH = RESULTS / "double_wishbone_vs_exudyn.csv"
-
-FMU_PATH = default_fmu_path()
-
-# ---------------------------------------------------------------------------
-# FMU comparison cases: name -> (road, duration [s], parameter overrides)
-# ---------------------------------------------------------------------------
-CASES = {
-    "step": ("step", 3.0, {}),
-    "sine_1Hz": ("sine_1Hz", 3.0, {}),
-    "sine_10Hz": ("sine_10Hz", 2.0, {}),
-    "iso_C": ("iso_C", 8.0, {}),
-    "step_m1_500_Ks_60000": ("step", 3.0, {"m1": 500.0, "Ks": 60000.0}),
+# FMU comparison on the road cases: name -> case (road, duration [s], FMU start values)
+ROAD_CASES = {
+    "step": case("step", 3.0),
+    "sine_1Hz": case("sine_1Hz", 3.0),
+    "sine_10Hz": case("sine_10Hz", 2.0),
+    "iso_C": case("iso_C", 8.0),
+    "step_m1_500_Ks_60000": case("step", 3.0, m1=500.0, Ks=60000.0),
 }
-# Communication step per case (1 ms unless listed). The ISO class C road at 20 m/s has
-# content up to 56 Hz: an FMU that followed z_road + dz_road (t - t_k) inside a 1 ms step
-# would lose ~2 % of the tyre force to the input hold alone; DoubleWishbone adds the road's
-# curvature estimated from the last three dz_road samples and stays within 0.3 % at 1 ms.
-COMMUNICATION_STEP: dict[str, float] = {}
-TOL_MAIN = 5e-3      # a1, tyre_force
-TOL_OTHER = 1e-2     # z1, z_wheel, spring_force, damper_force
-TOL_CONSTRAINT = 1e-8
-COMPARED = ("a1", "tyre_force", "z1", "z_wheel", "spring_force", "damper_force")
+# Communication step: 1 ms. The ISO class C road at 20 m/s has content up to 56 Hz: an FMU that
+# followed z_road + dz_road (t - t_k) inside a 1 ms step would lose ~2 % of the tyre force to the
+# input hold alone; DoubleWishbone adds the road's curvature estimated from the last three
+# dz_road samples and stays within 0.3 % at 1 ms.
 
 # Analytic figures of the quarter car, from a hand calculation independent of Exudyn and of the
 # Rust engine (the model's specification): static balance, and the exact Hessian of the potential
@@ -179,14 +156,18 @@ def test_exudyn_revolute_and_cylindrical_planar_runs_identical():
 
 @pytest.mark.parametrize("case,t_end", [("step", 1.5), ("sine_10Hz", 1.0), ("iso_C", 2.0)])
 def test_exudyn_step_size_converged(case, t_end):
-    """Halving the reference step changes every output by < 0.05 % RMS (of its
-    dynamic part)."""
+    """Halving the reference step changes every compared output by < 0.05 % RMS of its dynamic
+    part, the joint reactions by < 0.1 % (reaction_J1_y, the small difference of the chassis's
+    lateral loads, moves by up to 0.052 %; the others by at most 0.03 %): ten times below
+    their tolerances."""
     h = er.REFERENCE_STEP
     a = er.simulate(case, t_end, h)
     b = er.simulate(case, t_end, h / 2)
-    errs = {k: er.relative_rms_error(a[k], b[k]) for k in COMPARED}
-    print(f"\n{case}: h={h:g} vs h/2: " + ", ".join(f"{k} {100 * v:.4f} %" for k, v in errs.items()))
-    assert max(errs.values()) < 5e-4
+    errs = {k: er.relative_rms_error(a[k], b[k]) for k in dc.TOLERANCE}
+    worst = max(errs, key=errs.get)
+    print(f"\n{case}: h={h:g} vs h/2: " + ", ".join(f"{k} {100 * v:.4f} %" for k, v in errs.items())
+          + f"; largest {worst}")
+    assert all(v < (1e-3 if k in er.REACTION_OUTPUTS else 5e-4) for k, v in errs.items())
 
 
 def test_exudyn_constraints_and_sign_conventions():
@@ -233,142 +214,60 @@ def test_exudyn_road_inputs():
     assert float(step(np.array([0.55]))[0][0]) == pytest.approx(0.05)
 
 
+def test_exudyn_reactions_balance_every_body():
+    """The reactions as mapped from Exudyn's joint outputs (``runner.joint_reactions``: frame
+    and sign) satisfy Newton's law on each of the four bodies at every sample of the step run:
+    m_i a_i = m_i g + (reactions of the joints whose second body it is) - (those whose first
+    body it is) + coil-over and tyre forces. A joint force taken with the wrong sign or, for J5,
+    in the lower arm's turning frame leaves residuals of hundreds to thousands of newtons."""
+    r = dc.exudyn_run(ROAD_CASES["step"])
+    p = er.Params.from_mechanism()
+    g = np.array([0.0, 0.0, -p.g])
+    R = {j: np.stack([r[f"reaction_{j}_{a}"] for a in "xyz"], axis=1) for j in er.model.JOINT_KEYS}
+    coil = (r["spring_force"] + r["damper_force"])[:, None] * r["spring_direction"]  # on S1
+    tyre = np.zeros_like(coil)
+    tyre[:, 2] = r["tyre_force"]
+    residual = {
+        "chassis": p.m1 * (r["acc1"] - g) - R["J1"] + R["J2"] - R["J5"] - coil,
+        "upper_arm": p.m2 * (r["acc2"] - g) - R["J2"] + R["J3"],
+        "knuckle_wheel": p.m3 * (r["acc3"] - g) - R["J3"] + R["J4"] - tyre,
+        "lower_arm": p.m4 * (r["acc4"] - g) - R["J4"] + R["J5"] + coil,
+    }
+    worst = {b: float(np.abs(v).max()) for b, v in residual.items()}
+    print(f"\nmax |Newton residual| per body [N]: {worst}; largest reaction "
+          f"{max(float(np.abs(v).max()) for v in R.values()):.1f} N")
+    assert max(worst.values()) < 1e-6
+
+
+def test_exudyn_static_reactions_equal_the_dynamic_start():
+    """The static solver reports its multipliers with the opposite sign of the dynamic solver
+    (``runner.REACTION_SIGN``); mapped, its reactions equal those of the dynamic run at t = 0,
+    which starts from that static equilibrium (and whose mapping the balance test checks)."""
+    for c in (ROAD_CASES["step"], ROAD_CASES["step_m1_500_Ks_60000"]):
+        r, s = dc.exudyn_run(c), dc.static_values(c)
+        d = max(abs(float(r[k][0]) - s[k]) for k in er.REACTION_OUTPUTS)
+        big = max(abs(s[k]) for k in er.REACTION_OUTPUTS)
+        print(f"\n{c}: max |static - dynamic(0)| {d:.2e} N of {big:.1f} N")
+        assert d < 1e-6 and big > 4000.0
+
+
 # ===========================================================================
-# FMU vs Exudyn
+# FMU vs Exudyn on the road cases
 # ===========================================================================
-
-@lru_cache(maxsize=None)
-def _static_values(overrides_items):
-    p = er.Params.from_mechanism(**dict(overrides_items))
-    s = er.static_equilibrium(p)
-    return {"a1": 0.0, "tyre_force": (p.m1 + p.m2 + p.m3 + p.m4) * p.g, "z1": s.z1,
-            "z_wheel": s.z_wheel, "spring_force": s.spring_force, "damper_force": 0.0,
-            "spring_length": s.spring_length}
-
-
-@lru_cache(maxsize=None)
-def _exudyn_reference(case, initial):
-    road, t_end, ov = CASES[case]
-    return er.simulate(road, t_end, er.REFERENCE_STEP, params=dict(ov), initial=initial)
-
-
-def _require_fmu():
-    if not FMU_PATH.is_file():
-        pytest.fail(f"FMU not found: {FMU_PATH}. Build it first: "
-                    f"cd {ROOT} && cargo run --release -- pack  "
-                    f"(or set DOUBLE_WISHBONE_FMU=/path/to/DoubleWishbone.fmu)", pytrace=False)
-
-
-def _write_rows(case, rows):
-    import pandas as pd
-
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    df_new = pd.DataFrame(rows)
-    if CSV_PATH.exists():
-        try:
-            old = pd.read_csv(CSV_PATH)
-            old = old[old["case"] != case]
-            df_new = pd.concat([old, df_new], ignore_index=True)
-        except Exception:
-            pass
-    df_new.to_csv(CSV_PATH, index=False)
-
-
-def _plot(case, t, fmu, ref):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    keys = ("z1", "z_wheel", "a1", "spring_force", "tyre_force", "constraint_violation")
-    fig, axs = plt.subplots(len(keys), 2, figsize=(12, 2.2 * len(keys)), sharex=True)
-    for i, k in enumerate(keys):
-        axs[i, 0].plot(t, ref[k], "k-", lw=1.2, label="Exudyn")
-        axs[i, 0].plot(t, fmu[k], "r--", lw=1.0, label="FMU")
-        axs[i, 0].set_ylabel(k)
-        axs[i, 1].plot(t, np.asarray(fmu[k]) - np.asarray(ref[k]), "b-", lw=0.8)
-        axs[i, 1].set_ylabel(f"FMU - Exudyn")
-        axs[i, 0].grid(True)
-        axs[i, 1].grid(True)
-    axs[0, 0].legend(loc="best")
-    axs[-1, 0].set_xlabel("t [s]")
-    axs[-1, 1].set_xlabel("t [s]")
-    fig.suptitle(f"DoubleWishbone FMU vs Exudyn reference: {case}")
-    fig.tight_layout()
-    fig.savefig(RESULTS / f"double_wishbone_vs_exudyn_{case}.png", dpi=90)
-    plt.close(fig)
-
-
-def compare(case, fmu_res, initial=None):
-    """Compare an fmpy result with the Exudyn reference; returns (rows, ref).
-
-    ``initial`` None: detect the FMU's start behaviour from z1(0): design
-    position (the spec's initial condition) or static equilibrium of the given
-    parameters. These differ only for changed parameters."""
-    road, t_end, ov = CASES[case]
-    static = _static_values(tuple(sorted(ov.items())))
-    z10 = float(fmu_res["z1"][0])
-    if initial is None:
-        if abs(z10 - 0.6) < 1e-7:
-            initial = "design"
-        elif abs(z10 - static["z1"]) < 1e-6:
-            initial = "static"
-        else:
-            pytest.fail(f"{case}: FMU z1(0) = {z10!r} is neither the design position 0.6 nor "
-                        f"the static equilibrium {static['z1']!r}")
-    ref = _exudyn_reference(case, initial)
-    t = np.asarray(fmu_res["time"], float)
-    if t.size != ref["time"].size or np.abs(t - ref["time"]).max() > 1e-9:
-        pytest.fail(f"{case}: FMU time grid ({t.size} samples, {t[0]}..{t[-1]}) differs from "
-                    f"the 1 ms reference grid ({ref['time'].size} samples)")
-    rows = []
-    for k in COMPARED:
-        f = np.asarray(fmu_res[k], float)
-        e = er.relative_rms_error(f, ref[k], static=static[k])
-        rows.append({"case": case, "signal": k, "initial": initial,
-                     "rel_rms_error": e, "rms_error": er.rms(f - ref[k]),
-                     "rms_dynamic_ref": er.rms(ref[k] - static[k]), "static_value": static[k],
-                     "max_abs_error": float(np.abs(f - ref[k]).max()),
-                     "limit": TOL_MAIN if k in ("a1", "tyre_force") else TOL_OTHER})
-    cv = np.abs(np.asarray(fmu_res["constraint_violation"], float)).max()
-    rows.append({"case": case, "signal": "constraint_violation", "initial": initial,
-                 "rel_rms_error": np.nan, "rms_error": np.nan, "rms_dynamic_ref": np.nan,
-                 "static_value": 0.0, "max_abs_error": cv, "limit": TOL_CONSTRAINT})
-    return rows, ref
-
-
-def _print_table(case, rows):
-    print(f"\n{case}: FMU vs Exudyn (RMS error / RMS of the dynamic part; initial={rows[0]['initial']})")
-    print(f"  {'signal':22s} {'rel. RMS err':>12s} {'limit':>8s} {'RMS err':>12s} {'max |err|':>12s}")
-    for r in rows:
-        rel = "" if np.isnan(r["rel_rms_error"]) else f"{100 * r['rel_rms_error']:.4f} %"
-        lim = f"{r['limit']:.0e}" if r["signal"] == "constraint_violation" else f"{100 * r['limit']:.2g} %"
-        rmse = "" if np.isnan(r["rms_error"]) else f"{r['rms_error']:.4e}"
-        print(f"  {r['signal']:22s} {rel:>12s} {lim:>8s} {rmse:>12s} {r['max_abs_error']:12.4e}")
-
 
 HOLD_HINT = ("(hint: an FMU that holds z_road/dz_road constant over the 1 ms communication step "
              "misses by 2-3 %; one that uses z_road + dz_road*(t - t_k) inside the step is "
              "within 0.35 % except on iso_C (2 % on tyre_force), see python/exudyn_reference/README.md)")
 
 
-@pytest.mark.parametrize("case", list(CASES))
-def test_fmu_matches_exudyn(case):
-    _require_fmu()
-    road, t_end, ov = CASES[case]
-    h = COMMUNICATION_STEP.get(case, 1e-3)
-    res, wall = run_fmu(road, t_end, overrides=ov, fmu_path=FMU_PATH, output_interval=h, input_dt=h)
-    res = res[::int(round(1e-3 / h))]
-    rows, ref = compare(case, res)
-    _print_table(case, rows)
+@pytest.mark.parametrize("name", list(ROAD_CASES))
+def test_fmu_matches_exudyn(name):
+    c = ROAD_CASES[name]
+    res, wall = dc.fmu_run(c)
+    ref = dc.exudyn_run(c)
+    rows = dc.compare(name, c, res, ref)
+    dc.print_table(name, rows)
     print(f"  FMU wall time (simulate_fmu) {wall:.3f} s, Exudyn {ref['wall_time']:.3f} s")
-    _write_rows(case, rows)
-    _plot(case, ref["time"], res, ref)
-    bad = [r for r in rows if not (r["max_abs_error"] < r["limit"]
-                                   if r["signal"] == "constraint_violation"
-                                   else r["rel_rms_error"] < r["limit"])]
-    assert not bad, (f"{case}: " + "; ".join(
-        f"{r['signal']} " + (f"max {r['max_abs_error']:.3e} >= {r['limit']:.0e}"
-                             if r["signal"] == "constraint_violation"
-                             else f"{100 * r['rel_rms_error']:.3f} % >= {100 * r['limit']:.2g} %")
-        for r in bad) + " " + HOLD_HINT)
+    dc.write_rows(name, rows)
+    dc.plot(name, ref["time"], res, ref)
+    assert all(r["passed"] for r in rows), f"{name}: {dc.failures(rows)} {HOLD_HINT}"
