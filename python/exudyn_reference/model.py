@@ -142,13 +142,16 @@ class QuarterCarModel:
 
 def build_model(params: Params | None = None, road=None, joint_a: str = "revolute",
                 tyre_liftoff: bool = False, add_sensors: bool = True,
-                sensor_period: float = 1e-3, mechanism: str | None = None) -> QuarterCarModel:
+                sensor_period: float = 1e-3, mechanism: str | None = None,
+                reactions: bool = False) -> QuarterCarModel:
     """Create and assemble the Exudyn quarter car.
 
     ``road``: callable object with ``scalar(t) -> (z_A, dz_A)`` (see road.py);
     None = flat road. ``mechanism``: None, the file of ``joint_a`` (``MECHANISM_FILES``); or a
     mechanism file whose joint at a (J5) is given ``joint_a``'s type, as the DoubleWishbone FMU's
     ``joint_a`` switches ``double_a_arm.json`` (which keeps its separate damper element).
+    ``reactions``: sensors for the joint reactions, the bodies' accelerations and the rotations
+    the reactions need (``runner.collect`` then returns them).
     """
     from .road import StaticRoad
 
@@ -207,17 +210,19 @@ def build_model(params: Params | None = None, road=None, joint_a: str = "revolut
             if name in ("J1", "J2", "J5"):
                 S[f"{name}_rot"] = mbs.AddSensor(SensorObject(objectNumber=oj,
                                                               outputVariableType=ot.Rotation, **kw))
-            # reaction force (see runner.collect): spherical joints give it in global axes,
-            # generic joints in the frame of their first marker, which turns with that body
-            otf = ot.Force if name in SPHERICAL_JOINTS else ot.ForceLocal
-            S[f"{name}_F"] = mbs.AddSensor(SensorObject(objectNumber=oj,
-                                                        outputVariableType=otf, **kw))
-        for i in (1, 2, 3, 4):
-            S[f"acc{i}"] = mbs.AddSensor(SensorNode(nodeNumber=nodes[i],
-                                                    outputVariableType=ot.Acceleration, **kw))
-        for i in sorted({b for b in first.values() if b}):
-            S[f"R{i}"] = mbs.AddSensor(SensorNode(nodeNumber=nodes[i],
-                                                  outputVariableType=ot.RotationMatrix, **kw))
+        if reactions:
+            # reaction forces (runner.joint_reactions): spherical joints give them in global
+            # axes, generic joints in the frame of their first marker, turning with that body
+            for name, oj in joints.items():
+                otf = ot.Force if name in SPHERICAL_JOINTS else ot.ForceLocal
+                S[f"{name}_F"] = mbs.AddSensor(SensorObject(objectNumber=oj,
+                                                            outputVariableType=otf, **kw))
+            for i in (1, 2, 3, 4):
+                S[f"acc{i}"] = mbs.AddSensor(SensorNode(nodeNumber=nodes[i],
+                                                        outputVariableType=ot.Acceleration, **kw))
+            for i in sorted({b for b in first.values() if b}):
+                S[f"R{i}"] = mbs.AddSensor(SensorNode(nodeNumber=nodes[i],
+                                                      outputVariableType=ot.RotationMatrix, **kw))
         # out-of-plane motion monitors (neutral modes, should stay exactly 0)
         S["p3"] = mbs.AddSensor(SensorNode(nodeNumber=nodes[3], outputVariableType=ot.Position, **kw))
         S["rot3"] = mbs.AddSensor(SensorNode(nodeNumber=nodes[3], outputVariableType=ot.Rotation, **kw))

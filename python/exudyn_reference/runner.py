@@ -183,13 +183,17 @@ def simulate(road="step", t_end: float = 3.0, h: float = REFERENCE_STEP,
              tyre_liftoff: bool = False, initial: str = "design",
              out_dt: float = OUTPUT_INTERVAL, rho: float = SPECTRAL_RADIUS,
              spin_perturbation: float = 0.0, return_model: bool = False,
-             newton: tuple = REFERENCE_NEWTON, mechanism: str | None = None):
+             newton: tuple = REFERENCE_NEWTON, mechanism: str | None = None,
+             reactions: bool = False):
     """Simulate the quarter car; return dict of numpy arrays on the grid k*out_dt.
 
     ``initial='design'``: start at the design position with zero velocity
     (the spec's initial condition; a static equilibrium for the spec
     parameters). ``initial='static'``: start at the static equilibrium of the
-    given parameters on the road height z_A(0). ``mechanism``: see ``build_model``.
+    given parameters on the road height z_A(0). ``mechanism``, ``reactions``: see
+    ``build_model``; with ``reactions`` the result has ``reaction_<J>_<axis>`` (the force the
+    joint applies to its second body, global axes), the bodies' CoG accelerations
+    ``acc1``..``acc4`` (n x 3) and the unit vector S1 -> S4 ``spring_direction`` (n x 3).
     Keys: time, z_road, dz_road and ``OUTPUT_NAMES``; plus 'wall_time' [s]
     (time spent in mbs.SolveDynamic) and monitors of out-of-plane motion.
     """
@@ -201,7 +205,7 @@ def simulate(road="step", t_end: float = 3.0, h: float = REFERENCE_STEP,
     if abs(ratio - round(ratio)) > 1e-9:
         raise ValueError("out_dt must be an integer multiple of h")
     model = build_model(p, road, joint_a=joint_a, tyre_liftoff=tyre_liftoff,
-                        sensor_period=out_dt, mechanism=mechanism)
+                        sensor_period=out_dt, mechanism=mechanism, reactions=reactions)
     mbs = model.mbs
     if initial == "static":
         solve_static(model, 0.0)
@@ -283,12 +287,13 @@ def collect(model, t_end, out_dt):
                     continue
                 viol = np.maximum(viol, np.abs(get(f"{jn}_rot", 1 + i)))
     out["constraint_violation"] = viol
-    for i in (1, 2, 3, 4):
-        out[f"acc{i}"] = np.stack([get(f"acc{i}", c) for c in (1, 2, 3)], axis=1)
-    out["spring_direction"] = dvec.T / out["spring_length"][:, None]    # unit vector S1 -> S4
-    out.update(joint_reactions(
-        model, lambda jn: np.stack([get(f"{jn}_F", c) for c in (1, 2, 3)], axis=1),
-        lambda b: np.stack([get(f"R{b}", 1 + c) for c in range(9)], axis=1).reshape(-1, 3, 3)))
+    if "acc1" in S:
+        for i in (1, 2, 3, 4):
+            out[f"acc{i}"] = np.stack([get(f"acc{i}", c) for c in (1, 2, 3)], axis=1)
+        out["spring_direction"] = dvec.T / out["spring_length"][:, None]    # S1 -> S4
+        out.update(joint_reactions(
+            model, lambda jn: np.stack([get(f"{jn}_F", c) for c in (1, 2, 3)], axis=1),
+            lambda b: np.stack([get(f"R{b}", 1 + c) for c in range(9)], axis=1).reshape(-1, 3, 3)))
     out["knuckle_x"] = get("p3", 1)
     out["lower_arm_x"] = get("p4", 1)
     out["knuckle_rot_z"] = get("rot3", 3)

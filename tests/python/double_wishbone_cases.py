@@ -108,7 +108,7 @@ def static_values(c: Case) -> dict:
 
 @lru_cache(maxsize=None)
 def exudyn_run(c: Case) -> dict:
-    return er.simulate(c.road, c.t_end, er.REFERENCE_STEP, initial="static",
+    return er.simulate(c.road, c.t_end, er.REFERENCE_STEP, initial="static", reactions=True,
                        **reference_arguments(c.fmu_start_values))
 
 
@@ -150,6 +150,20 @@ def compare(name: str, c: Case, fmu_res, ref=None) -> list[dict]:
         r["passed"] = bool(r["error"] <= r["limit"] if r["signal"] == "velocity_violation"
                            else r["error"] < r["limit"])
     return rows
+
+
+def run_and_compare(name: str, c: Case, plot_it: bool = True):
+    """Runs the FMU and Exudyn on the case, prints, writes (and plots) the comparison; returns
+    (rows, FMU result, Exudyn result)."""
+    res, wall = fmu_run(c)
+    ref = exudyn_run(c)
+    rows = compare(name, c, res, ref)
+    print_table(f"{name} {c.fmu_start_values}", rows)
+    print(f"  FMU wall time (simulate_fmu) {wall:.3f} s, Exudyn {ref['wall_time']:.3f} s")
+    write_rows(name, rows)
+    if plot_it:
+        plot(name, ref["time"], res, ref)
+    return rows, res, ref
 
 
 def print_table(name, rows):

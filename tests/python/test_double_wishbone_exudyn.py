@@ -4,7 +4,8 @@ Two groups of tests:
 
 * ``test_exudyn_*``: checks of the Exudyn model (built from ``mechanisms/double_a_arm.json``) on
   its own against the analytic figures below (static balance, the planar linearisation), the
-  known behaviour of the paper's cylindrical joint, and Newton's law for its joint reactions.
+  known behaviour of the paper's cylindrical joint, Newton's law for its joint reactions and the
+  hand calculation of the static joint loads (``quarter_car_statics.py``).
   They need no FMU.
 * ``test_fmu_matches_exudyn``: runs ``fmu/DoubleWishbone.fmu`` through ``fmpy.simulate_fmu``
   (inputs z_road, dz_road as a structured array, 1 ms output and communication interval) and the
@@ -30,6 +31,7 @@ import pytest
 
 import double_wishbone_cases as dc
 from double_wishbone_cases import er, case
+from quarter_car_statics import static_joint_loads
 
 # FMU comparison on the road cases: name -> case (road, duration [s], FMU start values)
 ROAD_CASES = {
@@ -161,8 +163,8 @@ def test_exudyn_step_size_converged(case, t_end):
     lateral loads, moves by up to 0.052 %; the others by at most 0.03 %): ten times below
     their tolerances."""
     h = er.REFERENCE_STEP
-    a = er.simulate(case, t_end, h)
-    b = er.simulate(case, t_end, h / 2)
+    a = er.simulate(case, t_end, h, reactions=True)
+    b = er.simulate(case, t_end, h / 2, reactions=True)
     errs = {k: er.relative_rms_error(a[k], b[k]) for k in dc.TOLERANCE}
     worst = max(errs, key=errs.get)
     print(f"\n{case}: h={h:g} vs h/2: " + ", ".join(f"{k} {100 * v:.4f} %" for k, v in errs.items())
@@ -239,6 +241,18 @@ def test_exudyn_reactions_balance_every_body():
     assert max(worst.values()) < 1e-6
 
 
+def test_exudyn_static_reactions_match_the_hand_calculation():
+    """Exudyn's static joint loads at the design position against the planar statics of the
+    linkage (``quarter_car_statics``, from the file's hard points and masses alone)."""
+    hand, s = static_joint_loads(), er.static_equilibrium()
+    d = max(abs(hand[k] - s.reactions[k]) for k in er.REACTION_OUTPUTS)
+    print(f"\nstatic joint loads: max |Exudyn - hand| {d:.2e} N; J4 {hand['reaction_J4_y']:.4f}, "
+          f"{hand['reaction_J4_z']:.4f} N; spring tension {hand['T']:.6f} N")
+    assert d < 1e-6
+    assert hand["T"] == pytest.approx(-SPRING_PRELOAD, rel=1e-9)
+    assert abs(hand["reaction_J1_z"]) < 1e-9          # J1 is free along z: the tyre carries all
+
+
 def test_exudyn_static_reactions_equal_the_dynamic_start():
     """The static solver reports its multipliers with the opposite sign of the dynamic solver
     (``runner.REACTION_SIGN``); mapped, its reactions equal those of the dynamic run at t = 0,
@@ -262,12 +276,5 @@ HOLD_HINT = ("(hint: an FMU that holds z_road/dz_road constant over the 1 ms com
 
 @pytest.mark.parametrize("name", list(ROAD_CASES))
 def test_fmu_matches_exudyn(name):
-    c = ROAD_CASES[name]
-    res, wall = dc.fmu_run(c)
-    ref = dc.exudyn_run(c)
-    rows = dc.compare(name, c, res, ref)
-    dc.print_table(name, rows)
-    print(f"  FMU wall time (simulate_fmu) {wall:.3f} s, Exudyn {ref['wall_time']:.3f} s")
-    dc.write_rows(name, rows)
-    dc.plot(name, ref["time"], res, ref)
+    rows, _, _ = dc.run_and_compare(name, ROAD_CASES[name])
     assert all(r["passed"] for r in rows), f"{name}: {dc.failures(rows)} {HOLD_HINT}"

@@ -10,7 +10,8 @@
   fail the comparison; the cylindrical joint at a is the exception the physics dictates (planar
   runs are identical, ``test_exudyn_revolute_and_cylindrical_planar_runs_identical``).
 * ``test_fmu_starts_in_static_equilibrium``: the FMU's outputs at t = 0 (positions, forces,
-  reactions) against Exudyn's static solver for the nominal and three changed designs.
+  reactions) against Exudyn's static solver for the nominal and three changed designs, and for
+  the nominal design against the hand calculation of the joint loads (``quarter_car_statics``).
 
 Cost: about 12 s of Exudyn and 3 s of FMU runs on an idle 2-core machine.
 """
@@ -21,6 +22,7 @@ import pytest
 
 import double_wishbone_cases as dc
 from double_wishbone_cases import case, er, run_fmu
+from quarter_car_statics import static_joint_loads
 
 VARIANTS = {
     "m2_8": case("step", 1.5, m2=8.0),
@@ -39,13 +41,7 @@ SENSITIVITY = 10.0
 
 @pytest.mark.parametrize("name", list(VARIANTS))
 def test_fmu_variant_matches_exudyn(name):
-    c = VARIANTS[name]
-    res, wall = dc.fmu_run(c)
-    ref = dc.exudyn_run(c)
-    rows = dc.compare(name, c, res, ref)
-    dc.print_table(f"{name} {c.fmu_start_values}", rows)
-    print(f"  FMU wall time (simulate_fmu) {wall:.3f} s, Exudyn {ref['wall_time']:.3f} s")
-    dc.write_rows(name, rows)
+    rows, res, ref = dc.run_and_compare(name, VARIANTS[name], plot_it=False)
     if name == "tyre_liftoff":
         lifted = float(np.mean(ref["tyre_force"] == 0.0))
         print(f"  wheel off the road for {100 * lifted:.1f} % of the samples (Exudyn)")
@@ -109,3 +105,10 @@ def test_fmu_starts_in_static_equilibrium(name):
     assert not bad, f"{name}: t = 0 differs from Exudyn's static equilibrium in {bad}"
     if sv:
         assert abs(s["z1"] - nominal["z1"]) > 1e-3 or abs(s["travel"] - nominal["travel"]) > 1e-3
+    else:
+        # the nominal design rests at its design position: the hand calculation's loads
+        hand = static_joint_loads()
+        hand["spring_force"] = hand["T"]
+        d = {k: abs(float(res[k][0]) - hand[k]) for k in STATIC_FORCES if k in hand}
+        print(f"  max |FMU - hand calculation| {max(d.values()):.2e} N")
+        assert max(d.values()) < LIMIT_FORCE
