@@ -19,8 +19,9 @@ road hold inside its 1 ms communication step and its own integration error):
 
 * a1, tyre_force 0.5 % (the acceptance criterion); measured at most 0.32 % (iso_C tyre force);
 * z1, z_wheel, spring_force, damper_force 1 % (as before; measured at most 0.06 %);
-* v1, travel, spring_length 0.1 %: integrated, smooth quantities; measured at most 0.035 %
-  (z1 with the wheel lifting off) and 0.02 % for these three;
+* v1, travel, spring_length 0.1 %: integrated, smooth quantities, five to ten times closer
+  than the accelerations; measured at most 0.042 % (the Nt = 2000 variant on the 10 Hz sine),
+  0.02 % on the road cases;
 * the y and z components of the fifteen joint reactions 1 %: each is a linear combination of
   the applied forces (tyre, spring, damper, gravity) and the bodies' inertia forces, so it
   carries the tyre force's error, amplified where it is the small difference of large loads:
@@ -36,6 +37,13 @@ road hold inside its 1 ms communication step and its own integration error):
   velocities its constraints act on; the check is the bound the engine promises: its velocity
   projection runs until |Phi_q v - nu|_2 <= projection_tolerance = 1e-10
   (src/mbs/system/projection.rs), so every sample must be <= 1e-10 (measured: up to 1.0e-10).
+
+Deliberate mutations of the FMU (reverted) that these checks caught: reaction_J5_y's sign
+flipped (error 3.7 to 23 times the signal's dynamic RMS in every case, and every static start);
+the velocity projection skipped (velocity_violation up to 3.9e-6 m/s); m3 used 1 % high
+(tyre_force 0.69 to 1.6 % in every case against the 0.5 % limit, travel and spring_length up to
+0.87 %, and every static start's positions and forces); Nt left at its default (the Nt_2000
+variant: a1 and tyre_force 43 %).
 """
 from __future__ import annotations
 
