@@ -13,7 +13,7 @@
   reactions) against Exudyn's static solver for the nominal and three changed designs, and for
   the nominal design against the hand calculation of the joint loads (``quarter_car_statics``).
 
-Cost: about 12 s of Exudyn and 3 s of FMU runs on an idle 2-core machine.
+Cost: 7.5 s of CPU, 14 to 16 s of wall time on the shared 2-core machine under a load of 7.
 """
 from __future__ import annotations
 
