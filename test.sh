@@ -69,10 +69,11 @@ step "cargo test --release"
 cargo test --release
 
 step "valgrind memcheck: the random-call driver on a short sequence"
-# No invalid read or write through the C ABI (a short run: memcheck is ~50x slower). Leaks are
-# reported, not yet failed on: the driver's instances of other models ("foreign kit", used for
-# FMU states from other instances) lose 52 bytes each inside fmi2Instantiate (open, issue 12).
-CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --quiet --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=none" \
+# No invalid read or write through the C ABI and no definite leak (a short run: memcheck is ~50x
+# slower). The driver loads every packed FMU (one copy of the library each) and unloads them at
+# the end, so memory a library keeps past its last fmi2FreeInstance shows here as definitely lost.
+# "Possibly lost" is the test harness's own thread bookkeeping and is not failed on.
+CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --quiet --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite" \
     RANDOM_CALLS=400 RANDOM_CALLS_MODEL=CvsaDamper RANDOM_CALLS_SECONDS=600 \
     cargo test --release --test fmi_random_calls -- random_call_sequences_keep_every_invariant
 

@@ -322,9 +322,17 @@ fn instantiate_checked(
 /// Frees the instance. Safe to call with NULL, twice, or after any error.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: *mut c_void) {
-    let removed = live_instances()
-        .as_mut()
-        .is_some_and(|set| set.remove(&(c as usize)));
+    let removed = {
+        let mut live = live_instances();
+        let removed = live.as_mut().is_some_and(|set| set.remove(&(c as usize)));
+        // With the last instance gone the set's table goes too: the library then holds no heap
+        // memory, and a host that unloads it after freeing every instance loses nothing (the
+        // table of a static is otherwise unreachable once dlclose unmaps the library).
+        if live.as_ref().is_some_and(HashSet::is_empty) {
+            *live = None;
+        }
+        removed
+    };
     if removed {
         // SAFETY: `c` was live (created by Box::into_raw in fmi2Instantiate) and is now removed, so it is dropped exactly once.
         let component = unsafe { Box::from_raw(c as *mut Component) };
