@@ -315,32 +315,52 @@ pub fn instance_in(fmu: &Fmu, state: Reachable, name: &str) -> Option<Instance> 
             Some(i)
         }
         Reachable::Error => {
-            let design: &[(&str, f64)] = match fmu.model_name() {
-                // current_min above current_max: no valve range.
-                "CvsaDamper" => &[("current_min", 1.9)],
-                // 1500 kg on the design spring: the static equilibrium lies beyond the travel
-                // the spring carries (the m1 = 2610 kg case, inside the narrowed range).
-                "DoubleWishbone" => &[("m1", 1500.0)],
-                // All four corners on the centre line: no roll, no modal transform.
-                "SuspensionController" => {
-                    &[("y_FL", 0.0), ("y_FR", 0.0), ("y_RL", 0.0), ("y_RR", 0.0)]
-                }
-                // An hour of white noise at 10 µs: more samples than the road generates.
-                "FourPosterRoad" => &[("run_length", 3600.0), ("noise_interval", 1e-5)],
-                _ => return None,
-            };
+            let design = error_design(fmu.model_name())?;
             let i = instantiated(fmu, name);
-            for &(parameter, value) in design {
-                assert_ok(
-                    i.set_real(&[fmu.vr(parameter).unwrap()], &[value]),
-                    &format!("set {parameter}"),
-                );
-            }
-            assert_ok(i.enter_initialization_mode(), "fmi2EnterInitializationMode");
-            assert_eq!(i.exit_initialization_mode(), Status::Error);
+            into_error(fmu, &i, design);
             Some(i)
         }
     }
+}
+
+/// Parameters (each inside its declared range) for which this model's initialization must fail:
+/// fmi2ExitInitializationMode returns fmi2Error and the instance is in the Error state.
+pub fn error_design(model: &str) -> Option<&'static [(&'static str, f64)]> {
+    Some(match model {
+        // current_min above current_max: no valve range.
+        "CvsaDamper" => &[("current_min", 1.9)],
+        // 1500 kg on the design spring: the static equilibrium lies beyond the travel
+        // the spring carries (the m1 = 2610 kg case, inside the narrowed range).
+        "DoubleWishbone" => &[("m1", 1500.0)],
+        // All four corners on the centre line: no roll, no modal transform.
+        "SuspensionController" => &[("y_FL", 0.0), ("y_FR", 0.0), ("y_RL", 0.0), ("y_RR", 0.0)],
+        // An hour of white noise at 10 µs: more samples than the road generates.
+        "FourPosterRoad" => &[("run_length", 3600.0), ("noise_interval", 1e-5)],
+        // The softest springs of the declared range (1 kN/m) under the standard body: a front
+        // corner carries about 4.5 kN, a static deflection of metres, far beyond any travel the
+        // linkage has: no static equilibrium.
+        "CarPlant" | "SemiActiveCar" => &[
+            ("spring_stiffness_front", 1000.0),
+            ("spring_stiffness_rear", 1000.0),
+        ],
+        _ => return None,
+    })
+}
+
+/// Sets `design` on an instance in Instantiated and initializes it, which must fail with
+/// fmi2Error at fmi2ExitInitializationMode.
+pub fn into_error(fmu: &Fmu, instance: &Instance, design: &[(&str, f64)]) {
+    for &(parameter, value) in design {
+        assert_ok(
+            instance.set_real(&[fmu.vr(parameter).unwrap()], &[value]),
+            &format!("set {parameter}"),
+        );
+    }
+    assert_ok(
+        instance.enter_initialization_mode(),
+        "fmi2EnterInitializationMode",
+    );
+    assert_eq!(instance.exit_initialization_mode(), Status::Error);
 }
 
 /// Resident set size of this process in KiB (`VmRSS` of `/proc/self/status`, which is the
