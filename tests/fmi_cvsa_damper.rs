@@ -1,5 +1,8 @@
-//! CvsaDamper physics through the host: `simulate` a sweep of current and velocity and compare
-//! with the crate's map (same code path, so exactly equal), and the inverse's round trip.
+//! CvsaDamper through the host's `simulate`: a sweep of current and velocity reproduces the
+//! crate's own map bit for bit (a check of the FMI and host plumbing, not of the physics: the
+//! map itself is checked against the published force table and an independent model written
+//! from the specification in `tests/python/test_cvsa_damper.py`), and the inverse's round trip
+//! g⁻¹(g(i, v), v) = i with the specification's i_min where the request cannot be dissipated.
 
 mod common;
 
@@ -21,7 +24,7 @@ fn sweep() -> Vec<(f64, f64)> {
 }
 
 #[test]
-fn simulated_force_equals_the_reference_map_exactly() {
+fn host_simulation_reproduces_the_crate_map_bit_for_bit() {
     let Some(fmu) = open_model("CvsaDamper") else {
         panic!("no CvsaDamper FMU under test");
     };
@@ -133,6 +136,9 @@ fn current_for_request_inverts_the_map() {
                 (got - i).abs() < 1e-12,
                 "round trip: i = {i}, v = {v}: {got}"
             );
+        } else if f * v <= 0.0 {
+            // Not dissipative, at rest included: the softest setting.
+            assert_eq!(got, MAP.current_min, "({f}, {v})");
         } else {
             assert!((MAP.current_min..=MAP.current_max).contains(&got), "{got}");
         }

@@ -231,12 +231,14 @@ impl CvsaMap {
     }
 
     /// The unclipped u that realises `force` at the regularised velocity, or `None` when the
-    /// request is not dissipative (a damper cannot push in the direction of motion).
+    /// request is not dissipative (F v <= 0: a damper cannot push in the direction of motion,
+    /// nor produce a force at rest). The test is on v itself, not on v_reg: at v = 0 the
+    /// specification asks for i_min.
     fn inverse_u(&self, force: f64, velocity: f64) -> Option<(f64, f64)> {
-        let v = self.regularised_velocity(velocity);
-        if force * v <= 0.0 {
+        if force * velocity <= 0.0 {
             return None;
         }
+        let v = self.regularised_velocity(velocity);
         let t = self.knee_shape(v);
         let numerator = force / self.side_scale(v) - self.knee_force_soft * t - self.slope_soft * v;
         let denominator = (self.knee_force_hard - self.knee_force_soft) * t
@@ -246,7 +248,8 @@ impl CvsaMap {
 
     /// g⁻¹(F, v): the valve current that realises `force` at `velocity`; the nearest
     /// achievable current where the force is out of reach, i_min where it is not dissipative
-    /// or where the current changes nothing (equal soft and hard coefficients).
+    /// (F v <= 0, so also at v = 0: the clipped inverse of the semi-active car paper's
+    /// controller) or where the current changes nothing (equal soft and hard coefficients).
     pub fn current_for_force(&self, force: f64, velocity: f64) -> f64 {
         match self.inverse_u(force, velocity) {
             Some((u, _)) if !u.is_nan() => {
@@ -475,8 +478,13 @@ mod tests {
         assert_eq!(MAP.current_for_force(1e6, 0.3), 1.6);
         // Less than the softest setting gives: the softest setting.
         assert_eq!(MAP.current_for_force(1.0, 0.3), 0.3);
-        // At rest the regularised velocity (+v_eps) decides.
-        assert!(MAP.current_for_force(100.0, 0.0) > 0.3);
+        // At rest nothing is dissipated: the softest setting, whatever the request.
+        for v in [0.0, -0.0] {
+            assert_eq!(MAP.current_for_force(100.0, v), 0.3);
+            assert_eq!(MAP.current_for_force(-100.0, v), 0.3);
+        }
+        // Inside the regularisation band the regularised velocity (v_eps) decides.
+        assert!(MAP.current_for_force(100.0, 0.004) > 0.3);
     }
 
     #[test]

@@ -1,16 +1,5 @@
-"""CvsaDamper FMU against an independent Python implementation of its physics.
-
-The model (VEHICLE_DATA.md section 3 and section 1.5):
-
-    u     = (i_sat - i_min) / (i_max - i_min),      i_sat = clip(i, i_min, i_max)
-    F_map = s(v) * [F_k(u) tanh(v/v_k) + c_h(u) v],  s = 1 (v >= 0), kappa_c (v < 0)
-    F     = F_map + k_es (x - stroke_rebound)      if x >  stroke_rebound
-                  + k_es (x + stroke_compression)  if x < -stroke_compression
-    P     = F_map * v
-    inverse: v_reg = sign(v) max(|v|, v_eps) (sign(0) = +1);
-             F_req v_reg > 0: u = (F_req/s - F_k0 th - c_h0 v_reg) / ((F_k1-F_k0) th + (c_h1-c_h0) v_reg),
-                              th = tanh(v_reg/v_k), i = i_min + (i_max - i_min) clip(u, 0, 1)
-             otherwise i = i_min
+"""CvsaDamper FMU against an independent Python implementation of its physics
+(`cvsa_reference.py`, written from the specification).
 
 Timing found in fmpy's CS loop (simulate_fmu): at each communication point t_k
 fmpy sets the inputs interpolated at t_k, calls doStep(t_k, h) and records the
@@ -39,41 +28,10 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.logging import addLoggerProxy
 
+from cvsa_reference import DEFAULTS, reference
+
 INPUTS = ["rattle_extension", "rattle_velocity", "current", "force_request"]
 OUTPUTS = ["force", "current_for_request", "power_dissipated", "current_applied"]
-DEFAULTS = {
-    "knee_force_soft": 400.0, "knee_force_hard": 3000.0, "slope_soft": 800.0, "slope_hard": 3000.0,
-    "knee_velocity": 0.1, "compression_ratio": 0.5, "current_min": 0.3, "current_max": 1.6,
-    "velocity_regularisation": 0.01, "stroke_rebound": 0.1, "stroke_compression": 0.1,
-    "end_stop_stiffness": 5.0e5,
-}
-
-
-# ----------------------------------------------------------------------------- reference model
-
-
-def reference(x, v, i, f_req, p=None):
-    """Outputs of the CVSA damper, written from the spec (numpy, elementwise)."""
-    p = {**DEFAULTS, **(p or {})}
-    x, v, i, f_req = (np.asarray(a, dtype=float) for a in (x, v, i, f_req))
-    i_min, i_max = p["current_min"], p["current_max"]
-    fk0, fk1, c0, c1 = p["knee_force_soft"], p["knee_force_hard"], p["slope_soft"], p["slope_hard"]
-    vk, kc = p["knee_velocity"], p["compression_ratio"]
-
-    i_sat = np.clip(i, i_min, i_max)
-    u = (i_sat - i_min) / (i_max - i_min)
-    s = np.where(v >= 0.0, 1.0, kc)
-    f_map = s * ((fk0 + (fk1 - fk0) * u) * np.tanh(v / vk) + (c0 + (c1 - c0) * u) * v)
-    k_es, xr, xc = p["end_stop_stiffness"], p["stroke_rebound"], p["stroke_compression"]
-    f = f_map + np.where(x > xr, k_es * (x - xr), 0.0) + np.where(x < -xc, k_es * (x + xc), 0.0)
-
-    sign = np.where(v >= 0.0, 1.0, -1.0)
-    v_reg = sign * np.maximum(np.abs(v), p["velocity_regularisation"])
-    s_reg = np.where(v_reg >= 0.0, 1.0, kc)
-    th = np.tanh(v_reg / vk)
-    u_req = (f_req / s_reg - fk0 * th - c0 * v_reg) / ((fk1 - fk0) * th + (c1 - c0) * v_reg)
-    i_req = np.where(f_req * v_reg > 0.0, i_min + (i_max - i_min) * np.clip(u_req, 0.0, 1.0), i_min)
-    return {"force": f, "current_for_request": i_req, "power_dissipated": f_map * v, "current_applied": i_sat}
 
 
 def assert_close(actual, expected, what, rtol=1e-9, atol=1e-9):
@@ -220,7 +178,10 @@ def test_sweep(cvsa_fmu, results_dir):
     assert np.all(res["power_dissipated"] >= 0.0)
     dissipative = res["force_request"] * res["rattle_velocity"] > 0
     assert dissipative.any() and (~dissipative).any()
-    assert np.all(res["current_for_request"][~dissipative & (np.abs(res["rattle_velocity"]) > 0)] == 0.3)
+    assert np.all(res["current_for_request"][~dissipative] == 0.3)
+    # the sweep passes v = 0 exactly (rows 0 and 1) with a request of 4000 sin(0.3) N > 0
+    at_rest = res["rattle_velocity"] == 0.0
+    assert at_rest.sum() >= 2 and np.all(res["force_request"][at_rest] > 0)
 
     with open(results_dir / "cvsa_damper_sweep.csv", "w", newline="") as fh:
         w = csv.writer(fh)
@@ -256,14 +217,14 @@ def test_slope_at_zero_velocity(slave, i, slope, tol):
     f0 = slave.evaluate(rattle_extension=0.0, rattle_velocity=0.0, current=i, force_request=0.0)["force"]
     assert f0 == 0.0
     assert abs((f1 - f0) / dv - slope) <= tol
-    if slave.md.coSimulation.providesDirectionalDerivative:
-        slave.set(rattle_velocity=0.05)
-        slave.step()
-        d = slave.fmu.getDirectionalDerivative([slave.vr["force"]], [slave.vr["rattle_velocity"]], [1.0])[0]
-        u = (i - 0.3) / 1.3
-        fk, ch = 400 + 2600 * u, 800 + 2200 * u
-        expected = fk / 0.1 / math.cosh(0.05 / 0.1) ** 2 + ch
-        assert d == pytest.approx(expected, rel=1e-6), "fmi2GetDirectionalDerivative(force, rattle_velocity)"
+    assert slave.md.coSimulation.providesDirectionalDerivative, "CvsaDamper declares its derivatives"
+    slave.set(rattle_velocity=0.05)
+    slave.step()
+    d = slave.fmu.getDirectionalDerivative([slave.vr["force"]], [slave.vr["rattle_velocity"]], [1.0])[0]
+    u = (i - 0.3) / 1.3
+    fk, ch = 400 + 2600 * u, 800 + 2200 * u
+    expected = fk / 0.1 / math.cosh(0.05 / 0.1) ** 2 + ch
+    assert d == pytest.approx(expected, rel=1e-6), "fmi2GetDirectionalDerivative(force, rattle_velocity)"
 
 
 def test_saturation_and_end_stops(slave):
@@ -275,6 +236,25 @@ def test_saturation_and_end_stops(slave):
             assert_close(out[k], ref[k], f"{k} at i={i} x={x} v={v}")
     assert slave.evaluate(current=2.0)["current_applied"] == 1.6
     assert slave.evaluate(current=0.0)["current_applied"] == 0.3
+
+
+@pytest.mark.parametrize("v", [0.0, -0.0, 0.004, -0.004], ids=["zero", "minus_zero", "in_band", "minus_in_band"])
+def test_inverse_at_and_near_rest(slave, v):
+    """At rest (v = 0) the damper dissipates nothing whatever the request: the specification's
+    clipped inverse (F_req v > 0, else i_min) gives i_min = 0.3 A for any request. Inside the
+    regularisation band (|v| < v_eps = 0.01 m/s) the inverse is evaluated at v_reg = +-v_eps:
+    u = (F_req/s - 400 tanh(v_reg/0.1) - 800 v_reg) / (2600 tanh(v_reg/0.1) + 2200 v_reg),
+    s = 1 in rebound, kappa_c = 0.5 in compression (the default map)."""
+    for f_req in (1500.0, -1500.0):
+        out = slave.evaluate(rattle_extension=0.0, rattle_velocity=v, current=1.0, force_request=f_req)
+        expected = 0.3
+        if f_req * v > 0.0:
+            s = 1.0 if v > 0 else 0.5
+            v_reg = math.copysign(0.01, v)
+            th = math.tanh(v_reg / 0.1)
+            u = (f_req / s - 400.0 * th - 800.0 * v_reg) / (2600.0 * th + 2200.0 * v_reg)
+            expected = 0.3 + 1.3 * min(max(u, 0.0), 1.0)
+        assert out["current_for_request"] == pytest.approx(expected, rel=1e-12), (v, f_req)
 
 
 def test_direct_feedthrough(slave):
