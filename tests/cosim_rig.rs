@@ -49,9 +49,7 @@ fn the_rig_names_only_variables_its_models_have() {
     };
     let mut checked = 0;
     for c in components {
-        let Some(md) = description_of(c["fmu"].as_str().unwrap()) else {
-            continue;
-        };
+        let md = description_of(c["fmu"].as_str().unwrap()).expect("a model of the library");
         for (name, value) in c["parameters"].as_object().unwrap() {
             let v = md
                 .variable(name)
@@ -70,21 +68,19 @@ fn the_rig_names_only_variables_its_models_have() {
     for connection in json["connections"].as_array().unwrap() {
         for (key, causality) in [("from", Causality::Output), ("to", Causality::Input)] {
             let end = Endpoint::parse(connection[key].as_str().unwrap()).unwrap();
-            if let Some(md) = description_of(&model(&end.component)) {
-                let v = md
-                    .variable(&end.variable)
-                    .unwrap_or_else(|| panic!("{}: no {}", md.model_name, end.variable));
-                assert_eq!(
-                    (v.causality, v.variable_type),
-                    (causality, VariableType::Real),
-                    "{end}"
-                );
-                checked += 1;
-            }
+            let md = description_of(&model(&end.component)).expect("a model of the library");
+            let v = md
+                .variable(&end.variable)
+                .unwrap_or_else(|| panic!("{}: no {}", md.model_name, end.variable));
+            assert_eq!(
+                (v.causality, v.variable_type),
+                (causality, VariableType::Real),
+                "{end}"
+            );
+            checked += 1;
         }
     }
-    // FourPosterRoad and SuspensionController are in the library: their 20 connection ends
-    // and 3 parameters at least.
+    // Every component's model is in the library: 20 connection ends and the parameters.
     assert!(checked >= 23, "only {checked} names checked");
 }
 
@@ -140,10 +136,7 @@ fn in_master(json: &serde_json::Value, algorithm: Algorithm) -> ([f64; 2], std::
 #[test]
 fn the_rig_in_the_master_gives_the_metrics_of_semi_active_car_within_one_percent() {
     let missing = missing_models();
-    if !missing.is_empty() {
-        eprintln!("not run: the library has no model {missing:?} yet");
-        return;
-    }
+    assert!(missing.is_empty(), "the library has no model {missing:?}");
     let (reference, alone) = in_master(&integrated_json(), Algorithm::GaussSeidel);
     for algorithm in [Algorithm::GaussSeidel, Algorithm::Jacobi] {
         let (metrics, _) = in_master(&rig_json(), algorithm);

@@ -117,13 +117,11 @@ fn every_illegal_call_of_the_state_table_returns_fmi2error() {
             Terminated,
             Error,
         ] {
-            if instance_in(&fmu, state, "probe").is_none() {
-                eprintln!(
-                    "{}: no recipe for state {state:?}; skipped",
-                    fmu.model_name()
-                );
-                continue;
-            }
+            assert!(
+                instance_in(&fmu, state, "probe").is_some(),
+                "{}: no recipe for state {state:?}",
+                fmu.model_name()
+            );
             for f in ALL_FUNCTIONS {
                 if standard_allows(f, state) {
                     continue;
@@ -502,9 +500,11 @@ fn accumulated_time_lands_exactly_on_stop_time() {
 fn variable_communication_step_sizes_work() {
     for fmu in open_all() {
         let cs = fmu.description().co_simulation.clone().unwrap();
-        if !cs.can_handle_variable_communication_step_size {
-            continue;
-        }
+        assert!(
+            cs.can_handle_variable_communication_step_size,
+            "{}: canHandleVariableCommunicationStepSize",
+            fmu.model_name()
+        );
         let instance = fmu.instantiate("variable steps", false).unwrap();
         assert_ok(instance.setup_experiment(None, 0.0, Some(1.0)), "setup");
         assert_ok(instance.enter_initialization_mode(), "enter");

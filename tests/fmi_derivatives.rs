@@ -23,6 +23,23 @@ fn provides_derivatives(fmu: &Fmu) -> bool {
         .is_some_and(|cs| cs.provides_directional_derivative)
 }
 
+/// The FMUs that declare providesDirectionalDerivative, asserted to be exactly the models that
+/// implement it (a flag turned off, or on, fails here instead of changing what is tested; that
+/// the others refuse fmi2GetDirectionalDerivative is checked by `fmi_random_calls`).
+fn fmus_with_derivatives() -> Vec<Fmu> {
+    let fmus: Vec<Fmu> = open_all()
+        .into_iter()
+        .filter(provides_derivatives)
+        .collect();
+    let names: Vec<&str> = fmus.iter().map(Fmu::model_name).collect();
+    assert_eq!(
+        names,
+        ["CvsaDamper"],
+        "the models that declare providesDirectionalDerivative"
+    );
+    fmus
+}
+
 /// The unknowns and knowns of one mode, and the (unknown, known) names the XML lists.
 struct Mode {
     name: &'static str,
@@ -297,7 +314,7 @@ fn assert_covered(fmu: &Fmu, mode: &Mode, coverage: &Coverage) {
 
 #[test]
 fn initialization_mode_derivatives_cover_every_initial_unknown_dependency() {
-    for fmu in open_all().into_iter().filter(provides_derivatives) {
+    for fmu in fmus_with_derivatives() {
         let mode = initialization_mode(&fmu);
         let inputs = real_inputs(&fmu);
         let parameters = all_real_parameters(&fmu);
@@ -341,7 +358,7 @@ fn initialization_mode_derivatives_cover_every_initial_unknown_dependency() {
 
 #[test]
 fn step_mode_derivatives_cover_every_output_dependency() {
-    for fmu in open_all().into_iter().filter(provides_derivatives) {
+    for fmu in fmus_with_derivatives() {
         let mode = step_mode(&fmu);
         let inputs = real_inputs(&fmu);
         let parameters = all_real_parameters(&fmu);

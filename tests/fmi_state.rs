@@ -9,20 +9,22 @@ use suspension_fmu_host::{Fmu, FmuState, Instance, Status, StatusKind};
 const BEFORE: usize = 20;
 const AFTER: usize = 30;
 
-fn can_get_set(fmu: &Fmu) -> bool {
-    fmu.description()
-        .co_simulation
-        .as_ref()
-        .is_some_and(|cs| cs.can_get_and_set_fmu_state)
-}
-
-fn can_serialize(fmu: &Fmu) -> bool {
-    can_get_set(fmu)
-        && fmu
-            .description()
-            .co_simulation
-            .as_ref()
-            .is_some_and(|cs| cs.can_serialize_fmu_state)
+/// Every FMU under test, each asserted to declare canGetAndSetFMUstate and
+/// canSerializeFMUstate (every model of this library does: a flag turned off fails here
+/// instead of silently dropping the model from these tests).
+fn fmus_with_states() -> Vec<Fmu> {
+    let fmus = open_all();
+    for fmu in &fmus {
+        let cs = fmu.description().co_simulation.as_ref().expect("CS");
+        assert!(
+            cs.can_get_and_set_fmu_state && cs.can_serialize_fmu_state,
+            "{}: canGetAndSetFMUstate {}, canSerializeFMUstate {}",
+            fmu.model_name(),
+            cs.can_get_and_set_fmu_state,
+            cs.can_serialize_fmu_state
+        );
+    }
+    fmus
 }
 
 /// An instance stepped BEFORE times, its state at t1, and the reference continuation.
@@ -72,7 +74,7 @@ fn assert_continues(fmu: &Fmu, s: &Scenario, instance: &Instance, state: FmuStat
 
 #[test]
 fn get_and_set_fmu_state_continue_bit_identically() {
-    for fmu in open_all().into_iter().filter(can_get_set) {
+    for fmu in fmus_with_states() {
         let s = scenario(&fmu, "get/set");
         for _ in 0..3 {
             assert_continues(&fmu, &s, &s.instance, s.state, "fmi2SetFMUstate");
@@ -107,7 +109,7 @@ fn get_and_set_fmu_state_continue_bit_identically() {
 
 #[test]
 fn handles_of_other_instances_and_garbage_handles_are_rejected() {
-    for fmu in open_all().into_iter().filter(can_get_set) {
+    for fmu in fmus_with_states() {
         let s = scenario(&fmu, "owner");
         let other = initialized(&fmu, "other");
         assert_eq!(other.set_fmu_state(s.state), Status::Error);
@@ -129,7 +131,7 @@ fn handles_of_other_instances_and_garbage_handles_are_rejected() {
 
 #[test]
 fn serialized_states_continue_bit_identically_in_any_instance() {
-    for fmu in open_all().into_iter().filter(can_serialize) {
+    for fmu in fmus_with_states() {
         let s = scenario(&fmu, "serialize");
         let (status, bytes) = s.instance.serialize_fmu_state(s.state);
         assert_ok(status, "fmi2SerializeFMUstate");
@@ -211,7 +213,7 @@ fn assert_refused(instance: &Instance, existing: FmuState, bad: &[u8], what: &st
 
 #[test]
 fn corrupted_truncated_and_foreign_states_are_refused() {
-    let fmus: Vec<Fmu> = open_all().into_iter().filter(can_serialize).collect();
+    let fmus: Vec<Fmu> = fmus_with_states();
     for fmu in &fmus {
         let s = scenario(fmu, "refuse");
         let (status, bytes) = s.instance.serialize_fmu_state(s.state);
@@ -238,9 +240,8 @@ fn corrupted_truncated_and_foreign_states_are_refused() {
         assert_refused(&s.instance, s.state, &padded, "one extra byte");
         assert_refused(&s.instance, s.state, &[0u8; 4096], "zeros");
         // Another model's GUID (with a valid checksum).
-        if let Some(altered) = with_altered_guid(&bytes) {
-            assert_refused(&s.instance, s.state, &altered, "GUID altered");
-        }
+        let altered = with_altered_guid(&bytes).expect("a state in the suspension-fmu format");
+        assert_refused(&s.instance, s.state, &altered, "GUID altered");
         // The instance keeps working: the saved state still continues exactly.
         assert_continues(fmu, &s, &s.instance, s.state, "after the refused states");
     }
@@ -278,13 +279,12 @@ fn with_payload_byte(bytes: &[u8], offset: usize, value: u8) -> Option<Vec<u8>> 
 /// of the layer's state byte, the first byte of the payload), or no state at all.
 #[test]
 fn forged_states_with_impossible_calling_sequence_states_are_refused() {
-    for fmu in open_all().into_iter().filter(can_serialize) {
+    for fmu in fmus_with_states() {
         let s = scenario(&fmu, "forged");
         let (_, bytes) = s.instance.serialize_fmu_state(s.state);
         for value in [3u8, 5, 8, 9, 255] {
-            let Some(forged) = with_payload_byte(&bytes, 0, value) else {
-                continue;
-            };
+            let forged =
+                with_payload_byte(&bytes, 0, value).expect("a state in the suspension-fmu format");
             assert_refused(
                 &s.instance,
                 s.state,
@@ -303,9 +303,7 @@ fn forged_states_with_impossible_calling_sequence_states_are_refused() {
 /// of clock, a u64 count, then 21 f64 fields of which knee_velocity is the fifth.
 #[test]
 fn forged_states_with_out_of_range_parameters_are_refused() {
-    let Some(fmu) = open_model("CvsaDamper") else {
-        return;
-    };
+    let fmu = open_model("CvsaDamper").expect("no CvsaDamper FMU under test");
     let s = scenario(&fmu, "forged parameter");
     let (_, bytes) = s.instance.serialize_fmu_state(s.state);
     let offset = 35 + 8 + 4 * 8;
