@@ -358,3 +358,162 @@ pub trait Model: Clone + Send + 'static {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi::FmiState as S;
+
+    fn variable(
+        causality: Causality,
+        variability: Variability,
+        initial: Option<Initial>,
+    ) -> VariableInfo {
+        VariableInfo {
+            name: "x",
+            value_reference: 7,
+            kind: VariableKind::Real,
+            causality,
+            variability,
+            initial,
+            start: Start::Real(1.0),
+            min: f64::NEG_INFINITY,
+            max: f64::INFINITY,
+            unit: "",
+        }
+    }
+
+    #[test]
+    fn settability_follows_the_standards_state_table() {
+        use Causality as C;
+        use Variability as V;
+        // (variable, settable in Instantiated, InitializationMode, StepComplete): FMI 2.0 CS
+        // state table, fmi2SetReal row, notes 1, 3 and 6.
+        let cases = [
+            (
+                variable(C::Parameter, V::Fixed, Some(Initial::Exact)),
+                [true, true, false],
+            ),
+            (
+                variable(C::Parameter, V::Tunable, Some(Initial::Exact)),
+                [true, true, true],
+            ),
+            (variable(C::Input, V::Continuous, None), [true, true, true]),
+            (
+                variable(C::Local, V::Continuous, Some(Initial::Approx)),
+                [true, false, false],
+            ),
+            (
+                variable(C::Output, V::Constant, Some(Initial::Exact)),
+                [false, false, false],
+            ),
+            (
+                variable(C::Output, V::Continuous, Some(Initial::Calculated)),
+                [false, false, false],
+            ),
+        ];
+        for (v, expected) in cases {
+            let states = [S::Instantiated, S::InitializationMode, S::StepComplete];
+            for (state, settable) in states.into_iter().zip(expected) {
+                assert_eq!(v.settable_in(state), settable, "{v:?} in {state:?}");
+            }
+            assert!(!v.settable_in(S::Terminated), "{v:?} in Terminated");
+        }
+    }
+
+    #[test]
+    fn an_absent_dependency_list_means_every_known() {
+        let listed = UnknownInfo {
+            value_reference: 1,
+            dependencies: Some(&[2, 5]),
+        };
+        assert!(listed.depends_on(5) && !listed.depends_on(3));
+        let unlisted = UnknownInfo {
+            value_reference: 1,
+            dependencies: None,
+        };
+        assert!(unlisted.depends_on(3));
+    }
+
+    #[test]
+    fn model_errors_name_their_cause() {
+        let infeasible = ModelError::Infeasible {
+            reason: "no equilibrium".into(),
+        };
+        assert_eq!(infeasible.to_string(), "no equilibrium");
+        let unsupported = ModelError::Unsupported {
+            function: "fmi2GetDirectionalDerivative",
+        };
+        assert_eq!(
+            unsupported.to_string(),
+            "fmi2GetDirectionalDerivative is not supported by this model"
+        );
+    }
+
+    #[test]
+    fn states_are_written_little_endian_and_read_back() {
+        let mut w = StateWriter::default();
+        w.f64(1.0);
+        w.f64s(&[-2.5, 3.0]);
+        w.u64(258);
+        w.i32(-2);
+        w.bool(true);
+        w.bool(false);
+        w.u8(9);
+        // Hand-encoded: 1.0 = 0x3ff0_0000_0000_0000, -2.5 = 0xc004_0000_0000_0000,
+        // 3.0 = 0x4008_0000_0000_0000, 258 = 0x0102, -2 = 0xffff_fffe.
+        let mut expected = vec![0, 0, 0, 0, 0, 0, 0xf0, 0x3f];
+        expected.extend([2, 0, 0, 0, 0, 0, 0, 0]);
+        expected.extend([0, 0, 0, 0, 0, 0, 0x04, 0xc0]);
+        expected.extend([0, 0, 0, 0, 0, 0, 0x08, 0x40]);
+        expected.extend([2, 1, 0, 0, 0, 0, 0, 0]);
+        expected.extend([0xfe, 0xff, 0xff, 0xff]);
+        expected.extend([1, 0, 9]);
+        assert_eq!(w.bytes, expected);
+
+        let mut r = StateReader::new(&expected);
+        assert_eq!(r.f64(), Ok(1.0));
+        let mut pair = [0.0; 2];
+        assert_eq!(r.f64s_into(&mut pair), Ok(()));
+        assert_eq!(pair, [-2.5, 3.0]);
+        assert_eq!(r.u64(), Ok(258));
+        assert_eq!(r.i32(), Ok(-2));
+        assert_eq!(r.bool(), Ok(true));
+        assert_eq!(r.bool(), Ok(false));
+        assert_eq!(r.u8(), Ok(9));
+        assert_eq!(r.finish(), Ok(()));
+
+        let mut r = StateReader::new(&expected[8..8 + 24]);
+        assert_eq!(r.f64s_vec(), Ok(vec![-2.5, 3.0]));
+        assert_eq!(r.finish(), Ok(()));
+    }
+
+    #[test]
+    fn malformed_states_are_refused() {
+        // An array of the wrong length.
+        let mut w = StateWriter::default();
+        w.f64s(&[1.0, 2.0]);
+        assert!(StateReader::new(&w.bytes).f64s_into(&mut [0.0; 3]).is_err());
+        // A length beyond the bytes left (2 values announced, 1 present), and one exactly
+        // at the bytes left.
+        // The length is refused before any value is read.
+        let mut short = w.bytes.clone();
+        short.truncate(16);
+        let refused = StateReader::new(&short).f64s_vec().unwrap_err();
+        assert!(refused.0.contains("array of 2 values"), "{refused:?}");
+        let mut r = StateReader::new(&w.bytes);
+        assert_eq!(r.f64s_vec(), Ok(vec![1.0, 2.0]));
+        // Fewer values than the bytes left: the rest is for the next reader.
+        let mut one = StateWriter::default();
+        one.f64s(&[1.0]);
+        one.u64(0);
+        let mut r = StateReader::new(&one.bytes);
+        assert_eq!(r.f64s_vec(), Ok(vec![1.0]));
+        assert_eq!(r.u64(), Ok(0));
+        // A byte that is no boolean, bytes left over, too few bytes.
+        assert!(StateReader::new(&[2]).bool().is_err());
+        assert!(StateReader::new(&[0]).finish().is_err());
+        assert!(StateReader::new(&[0; 7]).f64().is_err());
+        assert!(StateReader::new(&[]).u8().is_err());
+    }
+}

@@ -265,4 +265,86 @@ mod tests {
         }
         assert_eq!(FmiState::from_u8(200), None);
     }
+
+    /// The state table of the FMI 2.0 standard (section 4.2.4, Co-Simulation), typed in from
+    /// the standard: one row per function, columns Instantiated, InitializationMode,
+    /// StepComplete, StepInProgress, StepFailed, StepCanceled, Terminated, Error, Fatal.
+    /// One deliberate deviation: fmi2FreeInstance is also allowed in Fatal (a host must be able
+    /// to clean up).
+    const STANDARD: [(&str, &str); 31] = [
+        ("fmi2SetDebugLogging", "xxxxxxxx-"),
+        ("fmi2FreeInstance", "xxx-xxxxx"),
+        ("fmi2SetupExperiment", "x--------"),
+        ("fmi2EnterInitializationMode", "x--------"),
+        ("fmi2ExitInitializationMode", "-x-------"),
+        ("fmi2Terminate", "--x-x----"),
+        ("fmi2Reset", "xxx-xxxx-"),
+        ("fmi2GetReal", "-xx-xxxx-"),
+        ("fmi2GetInteger", "-xx-xxxx-"),
+        ("fmi2GetBoolean", "-xx-xxxx-"),
+        ("fmi2GetString", "-xx-xxxx-"),
+        ("fmi2SetReal", "xxx------"),
+        ("fmi2SetInteger", "xxx------"),
+        ("fmi2SetBoolean", "xxx------"),
+        ("fmi2SetString", "xxx------"),
+        ("fmi2GetFMUstate", "xxx-xxxx-"),
+        ("fmi2SetFMUstate", "xxx-xxxx-"),
+        ("fmi2FreeFMUstate", "xxx-xxxx-"),
+        ("fmi2SerializedFMUstateSize", "xxx-xxxx-"),
+        ("fmi2SerializeFMUstate", "xxx-xxxx-"),
+        ("fmi2DeSerializeFMUstate", "xxx-xxxx-"),
+        ("fmi2GetDirectionalDerivative", "-xx-xxxx-"),
+        ("fmi2SetRealInputDerivatives", "xxx------"),
+        ("fmi2GetRealOutputDerivatives", "--x-xxxx-"),
+        ("fmi2DoStep", "--x------"),
+        ("fmi2CancelStep", "---x-----"),
+        ("fmi2GetStatus", "--xxxxx--"),
+        ("fmi2GetRealStatus", "--xxxxx--"),
+        ("fmi2GetIntegerStatus", "--xxxxx--"),
+        ("fmi2GetBooleanStatus", "--xxxxx--"),
+        ("fmi2GetStringStatus", "--xxxxx--"),
+    ];
+
+    #[test]
+    fn the_table_is_the_standards() {
+        for f in FmiFunction::ALL {
+            let (_, row) = STANDARD
+                .iter()
+                .find(|(name, _)| *name == f.c_name())
+                .unwrap_or_else(|| panic!("{} is not a function of the standard", f.c_name()));
+            for (state, mark) in FmiState::ALL.iter().zip(row.chars()) {
+                assert_eq!(
+                    f.allowed_in(*state),
+                    mark == 'x',
+                    "{} in {}",
+                    f.c_name(),
+                    state.name()
+                );
+            }
+        }
+        // Every row of the standard is a function of the table, once.
+        let mut names: Vec<&str> = FmiFunction::ALL.iter().map(|f| f.c_name()).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), STANDARD.len());
+    }
+
+    #[test]
+    fn state_names_are_the_standards() {
+        let names = FmiState::ALL.map(FmiState::name);
+        assert_eq!(
+            names,
+            [
+                "Instantiated",
+                "InitializationMode",
+                "StepComplete",
+                "StepInProgress",
+                "StepFailed",
+                "StepCanceled",
+                "Terminated",
+                "Error",
+                "Fatal"
+            ]
+        );
+    }
 }

@@ -517,4 +517,144 @@ mod tests {
         assert!((stops.force(0.11) - 1000.0).abs() < 1e-9);
         assert!((stops.force(-0.09) + 1000.0).abs() < 1e-9);
     }
+
+    #[test]
+    fn check_requires_a_current_range() {
+        assert_eq!(MAP.check(), Ok(()));
+        for (min, max) in [(1.0, 1.0), (1.6, 0.3)] {
+            let map = CvsaMap {
+                current_min: min,
+                current_max: max,
+                ..MAP
+            };
+            assert!(map.check().is_err(), "[{min}, {max}] accepted");
+        }
+    }
+
+    #[test]
+    fn current_derivative_is_zero_where_the_current_saturates() {
+        for v in [-0.4, 0.3] {
+            // g is constant below i_min and above i_max: a central difference there is exactly 0.
+            for i in [0.1, 2.0] {
+                let h = 1e-3;
+                assert_eq!(MAP.force(i + h, v) - MAP.force(i - h, v), 0.0);
+                assert_eq!(MAP.force_current_derivative(i, v), 0.0, "i = {i}, v = {v}");
+            }
+        }
+    }
+
+    /// The coefficient θ number `k` of `map` (the order of the struct's fields).
+    fn coefficient(map: &mut CvsaMap, k: usize) -> &mut f64 {
+        match k {
+            0 => &mut map.knee_force_soft,
+            1 => &mut map.knee_force_hard,
+            2 => &mut map.slope_soft,
+            3 => &mut map.slope_hard,
+            4 => &mut map.knee_velocity,
+            5 => &mut map.compression_ratio,
+            6 => &mut map.current_min,
+            7 => &mut map.current_max,
+            _ => &mut map.velocity_regularisation,
+        }
+    }
+
+    /// Central differences of `f` with respect to every coefficient against `analytic`.
+    fn check_coefficient_derivatives(what: &str, f: impl Fn(&CvsaMap) -> f64, analytic: CvsaMap) {
+        for k in 0..9 {
+            let mut analytic = analytic;
+            let an = *coefficient(&mut analytic, k);
+            let (mut plus, mut minus) = (MAP, MAP);
+            let h = 1e-6 * coefficient(&mut plus, k).abs();
+            *coefficient(&mut plus, k) += h;
+            *coefficient(&mut minus, k) -= h;
+            let fd = (f(&plus) - f(&minus)) / (2.0 * h);
+            assert!(
+                (fd - an).abs() <= 1e-5 * fd.abs().max(an.abs()) + 1e-9,
+                "{what}: coefficient {k}: finite difference {fd}, analytic {an}"
+            );
+        }
+    }
+
+    #[test]
+    fn force_coefficient_derivatives_match_finite_differences() {
+        // Inside the current range and saturated on either side, in rebound and compression.
+        for (i, v) in [
+            (0.5, 0.3),
+            (1.2, -0.4),
+            (0.9, 0.05),
+            (0.1, 0.2),
+            (2.0, -0.7),
+        ] {
+            check_coefficient_derivatives(
+                &format!("g({i}, {v})"),
+                |m| m.force(i, v),
+                MAP.force_coefficient_derivatives(i, v),
+            );
+        }
+    }
+
+    #[test]
+    fn saturate_coefficient_derivatives_match_finite_differences() {
+        for i in [0.1, 0.9, 2.0] {
+            check_coefficient_derivatives(
+                &format!("sat({i})"),
+                |m| m.saturate(i),
+                MAP.saturate_coefficient_derivatives(i),
+            );
+        }
+    }
+
+    #[test]
+    fn inverse_coefficient_derivatives_match_finite_differences() {
+        let feasible = [(0.5, 0.3), (1.2, -0.4), (0.9, 0.05), (1.5, -1.2)];
+        for (f, v) in feasible
+            .map(|(i, v)| (MAP.force(i, v), v))
+            .into_iter()
+            // Inside the regularisation band (v_reg = ±v_eps), where v_eps matters.
+            .chain([(100.0, 0.004), (-50.0, -0.006)])
+            // Not dissipative, below the softest and beyond the hardest setting.
+            .chain([(-500.0, 0.3), (1.0, 0.3), (1e6, 0.3), (-1e6, -0.3)])
+        {
+            check_coefficient_derivatives(
+                &format!("g^-1({f}, {v})"),
+                |m| m.current_for_force(f, v),
+                MAP.current_for_force_coefficient_derivatives(f, v),
+            );
+        }
+    }
+
+    #[test]
+    fn end_stop_derivatives_match_finite_differences() {
+        let stops = EndStops {
+            rebound: 0.1,
+            compression: 0.08,
+            stiffness: 1e5,
+        };
+        let h = 1e-7;
+        for x in [-0.09, 0.05, 0.11] {
+            let fd_x = (stops.force(x + h) - stops.force(x - h)) / (2.0 * h);
+            assert!(
+                (stops.force_derivative(x) - fd_x).abs() < 1e-3,
+                "dF/dx at {x}"
+            );
+            let d = stops.force_coefficient_derivatives(x);
+            let vary = |dr: f64, dc: f64, dk: f64| {
+                EndStops {
+                    rebound: stops.rebound + dr,
+                    compression: stops.compression + dc,
+                    stiffness: stops.stiffness + dk,
+                }
+                .force(x)
+            };
+            let fd_r = (vary(h, 0.0, 0.0) - vary(-h, 0.0, 0.0)) / (2.0 * h);
+            let fd_c = (vary(0.0, h, 0.0) - vary(0.0, -h, 0.0)) / (2.0 * h);
+            let fd_k = (vary(0.0, 0.0, 1.0) - vary(0.0, 0.0, -1.0)) / 2.0;
+            assert!((d.rebound - fd_r).abs() < 1e-3, "dF/drebound at {x}");
+            assert!(
+                (d.compression - fd_c).abs() < 1e-3,
+                "dF/dcompression at {x}"
+            );
+            assert!((d.stiffness - fd_k).abs() < 1e-9, "dF/dstiffness at {x}");
+        }
+    }
 }

@@ -402,4 +402,83 @@ mod tests {
             }
         }
     }
+
+    /// The root of a decreasing `f` in [lo, hi], by bisection.
+    fn decreasing_root(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if f(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// The states of steady flow at constant velocity: ṗ_r = ṗ_c = 0 at fixed extension and
+    /// gas volume. ṗ_r falls with p_r (the piston valves' flows depend on p_r - p_c only) and,
+    /// once ṗ_r = 0, ṗ_c falls with p_c (the base valves'): nested bisections.
+    fn steady_flow(d: &TwoChamber, at: Operating) -> [f64; 3] {
+        let v_g = d.steady_state(at.extension)[2];
+        let rate = |z: [f64; 3], row: usize| {
+            let mut r = [0.0; 3];
+            d.rates(&MAP, at, &z, &mut r, None);
+            r[row]
+        };
+        let p_r_for =
+            |p_c: f64| decreasing_root(|p_r| rate([p_r, p_c, v_g], 0), p_c - 5e7, p_c + 5e7);
+        let p_c = decreasing_root(|p_c| rate([p_r_for(p_c), p_c, v_g], 1), -5e6, 5e7);
+        [p_r_for(p_c), p_c, v_g]
+    }
+
+    #[test]
+    fn steady_flow_reproduces_the_map() {
+        // The module's claim for the map law: in quasi-static flow F = g(i, v) plus the gas
+        // force on the rod, up to the check valves' losses. Beyond a few v_c and v_f, away
+        // from the friction's and the calibration's tanh.
+        for (v, i) in [
+            (0.3, 1.0),
+            (1.0, 0.3),
+            (0.15, 1.6),
+            (-0.3, 1.0),
+            (-1.0, 0.5),
+        ] {
+            let at = op(0.01, v, i);
+            let z = steady_flow(&D, at);
+            let mut r = [0.0; 3];
+            D.rates(&MAP, at, &z, &mut r, None);
+            assert!(
+                r[0].abs() < 1.0 && r[1].abs() < 1.0,
+                "v = {v}: not steady: {r:?} at {z:?}"
+            );
+            let expected = MAP.force(i, v) + D.gas_force(&z);
+            let f = D.force(v, &z);
+            // The check valves' losses: a few newtons, 16 N at 1 m/s in compression.
+            assert!(
+                (f - expected).abs() < 5.0 + 0.02 * expected.abs(),
+                "v = {v}, i = {i}: F = {f}, g + gas = {expected}"
+            );
+        }
+    }
+
+    #[test]
+    fn friction_and_gas_add_to_the_pressure_force() {
+        // F = p_r A_a - p_c A_p + p_atm A_r + F_fric tanh(v / v_f), by hand at p_r = 2 MPa,
+        // p_c = 1 MPa, v = 0.1 m/s (tanh(20) = 1 to 1e-17).
+        let z = [2e6, 1e6, 80e-6];
+        let expected = 2e6 * 6.5031e-4 - 1e6 * 8.0425e-4 + ATMOSPHERE * 1.5394e-4 + 30.0;
+        assert!((D.force(0.1, &z) - expected).abs() < 0.2);
+        assert!((D.force(-0.1, &z) - (expected - 60.0)).abs() < 0.2);
+        // Gas force at V_g = 40 cm³ (isothermal, n = 1): p_g = 1 MPa.
+        let z = [0.0, 0.0, 40e-6];
+        assert!((D.gas_force(&z) + (1e6 - ATMOSPHERE) * 1.5394e-4).abs() < 0.02);
+        let adiabatic = TwoChamber {
+            polytropic_exponent: 1.4,
+            ..D
+        };
+        let (p, dp) = adiabatic.gas(40e-6);
+        assert!((p - 0.5e6 * 2f64.powf(1.4)).abs() < 1e-6);
+        assert!((dp + 1.4 * p / 40e-6).abs() < 1e-3);
+    }
 }
