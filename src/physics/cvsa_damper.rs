@@ -657,4 +657,31 @@ mod tests {
             assert!((d.stiffness - fd_k).abs() < 1e-9, "dF/dstiffness at {x}");
         }
     }
+
+    #[test]
+    fn inverse_is_the_softest_current_where_the_current_changes_nothing() {
+        // Equal soft and hard coefficients: u = 0/0 has no value, g^-1 = i_min.
+        let flat = CvsaMap {
+            knee_force_hard: MAP.knee_force_soft,
+            slope_hard: MAP.slope_soft,
+            ..MAP
+        };
+        assert_eq!(flat.current_for_force(100.0, 0.3), flat.current_min);
+    }
+
+    #[test]
+    fn inverse_derivatives_vanish_where_the_inverse_is_constant() {
+        let h = 1e-6;
+        // Saturated below and above, and inside the regularisation band (d/dv only).
+        for (f, v) in [(1.0, 0.3), (1e6, 0.3), (100.0, 0.004)] {
+            let (d_f, d_v) = MAP.current_for_force_derivatives(f, v);
+            let fd_v =
+                (MAP.current_for_force(f, v + h) - MAP.current_for_force(f, v - h)) / (2.0 * h);
+            assert_eq!(fd_v, 0.0);
+            assert_eq!(d_v, 0.0, "dI/dv at ({f}, {v})");
+            if v > MAP.velocity_regularisation {
+                assert_eq!(d_f, 0.0, "dI/dF at ({f}, {v})");
+            }
+        }
+    }
 }
