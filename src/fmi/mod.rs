@@ -89,3 +89,34 @@ impl FmiError {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn statuses_carry_the_standards_names_and_log_categories() {
+        // fmi2Status of the standard (section 2.1.3) and the log categories it suggests
+        // (section 2.2.4) for each status; fmi2OK messages go to logEvents.
+        let table = [
+            (Status::Ok, "fmi2OK", "logEvents"),
+            (Status::Warning, "fmi2Warning", "logStatusWarning"),
+            (Status::Discard, "fmi2Discard", "logStatusDiscard"),
+            (Status::Error, "fmi2Error", "logStatusError"),
+            (Status::Fatal, "fmi2Fatal", "logStatusFatal"),
+            (Status::Pending, "fmi2Pending", "logStatusPending"),
+        ];
+        for (status, name, category) in table {
+            assert_eq!(status.name(), name);
+            assert_eq!(status.log_category(), category);
+        }
+    }
+
+    #[test]
+    fn errors_keep_their_status_and_message() {
+        let e = FmiError::error("bad");
+        assert_eq!((e.status, e.message.as_str()), (Status::Error, "bad"));
+        let d = FmiError::discard("stopped");
+        assert_eq!((d.status, d.message.as_str()), (Status::Discard, "stopped"));
+    }
+}

@@ -190,4 +190,64 @@ mod tests {
             Err(FrameError::NotAState)
         );
     }
+
+    #[test]
+    fn rejections_say_what_is_wrong() {
+        let cases = [
+            (
+                FrameError::Truncated {
+                    needed: 20,
+                    available: 3,
+                },
+                "truncated serialized state: 20 bytes needed, 3 given",
+            ),
+            (FrameError::UnsupportedVersion { found: 9 }, "version 9"),
+            (
+                FrameError::ForeignModel {
+                    found: "{other}".into(),
+                },
+                "another model (GUID {other})",
+            ),
+            (FrameError::ChecksumMismatch, "checksum mismatch"),
+            (FrameError::TrailingBytes { count: 4 }, "4 unexpected bytes"),
+            (FrameError::NotAState, "not a serialized FMU state"),
+        ];
+        for (error, says) in cases {
+            assert!(error.to_string().contains(says), "{error}");
+        }
+    }
+
+    #[test]
+    fn rejections_name_the_sizes() {
+        let framed = frame(GUID, b"abc");
+        // 8 magic + 4 version + 8 + 6 GUID + 8 + 3 payload + 8 checksum = 45 bytes.
+        assert_eq!(framed.len(), 45);
+        assert_eq!(
+            unframe(GUID, &framed[..5]),
+            Err(FrameError::Truncated {
+                needed: 8,
+                available: 5
+            })
+        );
+        // Cut inside the payload: the payload ends at byte 37.
+        assert_eq!(
+            unframe(GUID, &framed[..35]),
+            Err(FrameError::Truncated {
+                needed: 37,
+                available: 35
+            })
+        );
+        let mut padded = framed.clone();
+        padded.extend([0, 0]);
+        assert_eq!(
+            unframe(GUID, &padded),
+            Err(FrameError::TrailingBytes { count: 2 })
+        );
+        let mut future = framed;
+        future[8] = 2;
+        assert_eq!(
+            unframe(GUID, &future),
+            Err(FrameError::UnsupportedVersion { found: 2 })
+        );
+    }
 }

@@ -667,6 +667,27 @@ mod tests {
             ..MAP
         };
         assert_eq!(flat.current_for_force(100.0, 0.3), flat.current_min);
+        // Without knee forces the request 800 N s/m * 0.25 m/s = 200 N is met by every
+        // current exactly: u = 0/0.
+        let linear = CvsaMap {
+            knee_force_soft: 0.0,
+            knee_force_hard: 0.0,
+            slope_hard: MAP.slope_soft,
+            ..MAP
+        };
+        assert_eq!(linear.current_for_force(200.0, 0.25), linear.current_min);
+    }
+
+    #[test]
+    fn the_saturated_current_moves_with_its_bound_only_outside_the_range() {
+        // The convention d sat/di = 1 on [i_min, i_max): at i_min the current is not saturated
+        // (no bound moves it), at i_max it is.
+        assert_eq!(
+            MAP.saturate_coefficient_derivatives(MAP.current_min),
+            CvsaMap::ZERO
+        );
+        let at_max = MAP.saturate_coefficient_derivatives(MAP.current_max);
+        assert_eq!((at_max.current_min, at_max.current_max), (0.0, 1.0));
     }
 
     #[test]

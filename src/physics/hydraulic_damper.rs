@@ -367,6 +367,23 @@ mod tests {
     }
 
     #[test]
+    fn valve_inverse_meets_the_requested_force() {
+        // From the force side, at forces whose bracket (F + F_fric) / (s c_h) is not round.
+        for side in [1.0, 0.5] {
+            for i in [0.3, 0.9, 1.6] {
+                for force in [0.01, 1.0, 370.5, 1570.5, 3e4] {
+                    let (v, _) = D.valve_velocity(&MAP, i, force, side);
+                    let (g, _) = D.valve_characteristic(&MAP, i, v, side);
+                    assert!(
+                        (g - force).abs() < 1e-9 * force.max(1.0),
+                        "{side} {i} {force}: g_v({v}) = {g}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
     fn jacobian_matches_central_differences() {
         for law in [ValveLaw::Map, ValveLaw::Orifice] {
             let d = TwoChamber {
