@@ -125,3 +125,73 @@ impl Logger {
 fn to_c_string(text: &str) -> CString {
     CString::new(text.replace('\0', "\\0")).unwrap_or_default()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::ffi::c_char;
+
+    unsafe extern "C" {
+        /// A variadic C function of the logger's type (libc's `printf`, so that it links). The
+        /// tests below never call it: they ask only whether a message would be delivered.
+        #[link_name = "printf"]
+        fn never_called(
+            environment: *mut c_void,
+            instance_name: *const c_char,
+            status: c_int,
+            category: *const c_char,
+            format: *const c_char,
+            ...
+        );
+    }
+
+    const CATEGORIES: &[&str] = &["logEvents", "logStatusWarning", "logStatusError", "logAll"];
+
+    fn logger(logging_on: bool) -> Logger {
+        let callback = never_called as fmi2CallbackLogger;
+        Logger::new(
+            Some(callback),
+            std::ptr::null_mut(),
+            "damper 1",
+            logging_on,
+            CATEGORIES,
+        )
+    }
+
+    #[test]
+    fn keeps_the_instance_name() {
+        assert_eq!(logger(false).instance_name(), "damper 1");
+    }
+
+    #[test]
+    fn errors_reach_the_host_even_with_logging_off() {
+        let off = logger(false);
+        assert!(off.is_enabled(Status::Error, "logStatusError"));
+        assert!(off.is_enabled(Status::Fatal, "logStatusError"));
+        assert!(!off.is_enabled(Status::Warning, "logStatusWarning"));
+        assert!(!off.is_enabled(Status::Ok, "logEvents"));
+        // Without a callback nothing is delivered.
+        assert!(!Logger::silent(CATEGORIES).is_enabled(Status::Error, "logStatusError"));
+    }
+
+    #[test]
+    fn debug_logging_enables_the_named_categories() {
+        let mut l = logger(false);
+        assert!(l.set_debug_logging(true, &["logBogus"]).is_err());
+        // No categories: all of them.
+        assert_eq!(l.set_debug_logging(true, &[]), Ok(()));
+        assert!(l.is_enabled(Status::Warning, "logStatusWarning"));
+        assert!(l.is_enabled(Status::Ok, "logEvents"));
+        assert!(!l.is_enabled(Status::Ok, "logUndeclared"));
+        // One category: that one only.
+        assert_eq!(l.set_debug_logging(true, &["logEvents"]), Ok(()));
+        assert!(l.is_enabled(Status::Ok, "logEvents"));
+        assert!(!l.is_enabled(Status::Warning, "logStatusWarning"));
+        // logAll: all of them.
+        assert_eq!(l.set_debug_logging(true, &["logAll"]), Ok(()));
+        assert!(l.is_enabled(Status::Warning, "logStatusWarning"));
+        // Logging off: none below Error.
+        assert_eq!(l.set_debug_logging(false, &[]), Ok(()));
+        assert!(!l.is_enabled(Status::Warning, "logStatusWarning"));
+    }
+}
