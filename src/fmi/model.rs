@@ -516,4 +516,115 @@ mod tests {
         assert!(StateReader::new(&[0; 7]).f64().is_err());
         assert!(StateReader::new(&[]).u8().is_err());
     }
+
+    /// A model with one Real and no other variables that overrides nothing it need not.
+    #[derive(Clone)]
+    struct Counter(f64);
+
+    #[derive(Clone, Copy)]
+    struct Only;
+
+    impl ValueReference for Only {
+        fn from_vr(vr: u32) -> Option<Self> {
+            (vr == 0).then_some(Only)
+        }
+    }
+
+    #[derive(Clone, Copy)]
+    enum Nothing {}
+
+    impl ValueReference for Nothing {
+        fn from_vr(_: u32) -> Option<Self> {
+            None
+        }
+    }
+
+    static COUNTER: ModelInfo = ModelInfo {
+        model_name: "Counter",
+        model_identifier: "Counter",
+        guid: "{counter}",
+        xml: "",
+        variables: &[],
+        index_of: |_, _| None,
+        log_categories: &[],
+        outputs: &[],
+        initial_unknowns: &[],
+        provides_directional_derivative: false,
+    };
+
+    impl Model for Counter {
+        type Real = Only;
+        type Integer = Nothing;
+        type Boolean = Nothing;
+        type String = Nothing;
+        type State = f64;
+        fn info() -> &'static ModelInfo {
+            &COUNTER
+        }
+        fn instantiate(_: &InstantiationContext) -> Result<Self, ModelError> {
+            Ok(Counter(0.0))
+        }
+        fn get_real(&self, _: Only) -> f64 {
+            self.0
+        }
+        fn set_real(&mut self, _: Only, value: f64) {
+            self.0 = value;
+        }
+        fn get_integer(&self, vr: Nothing) -> i32 {
+            match vr {}
+        }
+        fn set_integer(&mut self, vr: Nothing, _: i32) {
+            match vr {}
+        }
+        fn get_boolean(&self, vr: Nothing) -> bool {
+            match vr {}
+        }
+        fn set_boolean(&mut self, vr: Nothing, _: bool) {
+            match vr {}
+        }
+        fn get_string(&self, vr: Nothing) -> &str {
+            match vr {}
+        }
+        fn set_string(&mut self, vr: Nothing, _: &str) {
+            match vr {}
+        }
+        fn calculate(&mut self) {}
+        fn initialize(&mut self, _: f64, _: &Logger) -> Result<(), ModelError> {
+            Ok(())
+        }
+        fn do_step(&mut self, _: f64, step: f64, _: &Logger) -> Result<(), StepFailure> {
+            self.0 += step;
+            Ok(())
+        }
+        fn save_state(&self) -> f64 {
+            self.0
+        }
+        fn restore_state(&mut self, state: &f64) -> Result<(), String> {
+            self.0 = *state;
+            Ok(())
+        }
+        fn write_state(state: &f64, out: &mut StateWriter) {
+            out.f64(*state);
+        }
+        fn read_state(input: &mut StateReader) -> Result<f64, StateError> {
+            input.f64()
+        }
+    }
+
+    #[test]
+    fn the_defaults_of_a_model_promise_nothing_more() {
+        let mut m = Counter::instantiate(&InstantiationContext { resource_dir: None }).unwrap();
+        m.set_real(Only, 2.5);
+        let mut state = 0.0;
+        m.save_state_into(&mut state);
+        assert_eq!(state, 2.5);
+        assert_eq!(m.outputs_unavailable(), None);
+        assert_eq!(m.check_step(1e9), Ok(()));
+        assert_eq!(
+            m.partial_derivative(Only, Only),
+            Err(ModelError::Unsupported {
+                function: "fmi2GetDirectionalDerivative"
+            })
+        );
+    }
 }
