@@ -14,19 +14,16 @@ application to a modern car equipped with a semi-active suspension", 4.2 cm peak
 * the Exudyn model of ``python/exudyn_reference/full_car.py`` (the one the item-8 test
   compares; linear dampers), generalised-alpha at the steps ``--steps`` with Exudyn's default
   Newton settings (modified Newton, 1e-8 / 1e-10) and each linear solver of ``--solvers``;
-  its tyre user functions read the generator's exact road (``--road exact``, the default:
-  FourPosterRoad sampled at 1/8 ms, cubic Hermite) or the road as the FMUs hold it over each
-  1 ms step (``--road held``, ``car_fmu.HeldRoad``: the item-8 test's). Timed: SolveDynamic,
+  its tyre user functions read the generator's exact road (FourPosterRoad sampled at 1/8 ms,
+  cubic Hermite), the road the car FMUs evaluate at every RK stage. Timed: SolveDynamic,
   wall and CPU. Full Newton (a Jacobian per iteration) and a Jacobian update per step cost
   7-11x more at the same accuracy, index-2 Newmark 1.6x: not run.
 
 Accuracy, the largest RMS error of the body accelerations (heave, pitch, roll and the four
 corner accelerations a_body_*) relative to their RMS:
 * Exudyn and CarPlant against a converged reference: the Richardson extrapolation of Exudyn at
-  ``--reference-step`` and half of it with Newton to 1e-10 on the same road (on the exact road
-  second order: the error quarters with each halving; on the held road, which jumps at every
-  node, first order). CarPlant at max_step = 1/8 ms is shown against it too: on the exact road
-  CarPlant's error is its road hold, not its integration;
+  ``--reference-step`` and half of it with Newton to 1e-10 on the same road (second order: the
+  error quarters with each halving). CarPlant at max_step = 1/8 ms is shown against it too;
 * SemiActiveCar (its map dampers and controller have no Exudyn counterpart) against itself with
   internal steps of 1/8 ms (max_step; the controller still samples at 1 ms, as in any run).
 From Exudyn's errors at its steps (a power law) the script finds the step at which Exudyn's
@@ -127,10 +124,8 @@ def largest_error(run: dict, reference: dict, names, static=0.0) -> float:
                for n in names)
 
 
-#: Exudyn's order of convergence on each road (measured: the error falls 4.0x per halving of
-#: the step on the exact road; on the held road, whose height and rate jump at every step node,
-#: 2.0x: its acceleration at t_n, from the last step's road, enters the next step)
-ORDER = {"exact": 2, "held": 1}
+#: Exudyn's order of convergence on the road (measured: the error falls 4.0x per halving)
+ORDER = 2
 
 
 def richardson(coarse: dict, fine: dict, names, order: int) -> dict:
@@ -155,9 +150,6 @@ def main(argv=None):
     ap.add_argument("--solvers", default="dense,sparse", help="Exudyn linear solvers")
     ap.add_argument("--reference-step", type=float, default=0.25,
                     help="Exudyn step of the reference [ms]; Richardson with half of it")
-    ap.add_argument("--road", choices=tuple(ORDER), default="exact",
-                    help="the road of Exudyn and its reference: exact (the generator's, as the "
-                         "FMU's road should be; default) or held (as the FMU holds it)")
     args = ap.parse_args(argv)
     steps = tuple(float(s) * 1e-3 for s in args.steps.split(","))
     solvers = tuple(args.solvers.split(","))
@@ -173,15 +165,14 @@ def main(argv=None):
           f"{os.getloadavg()[0]:.1f} at the start; Python {platform.python_version()}, "
           f"exudyn {exu.__version__}, fmpy {fmpy.__version__}; best of {args.repeat}")
 
-    embedded = cf.embedded_road(t_end)
-    road = embedded.exact() if args.road == "exact" else embedded.held()
+    road = cf.embedded_road(t_end).exact()
     h_ref = args.reference_step * 1e-3
     runs = [exudyn(road, t_end, h, newton=REFERENCE_NEWTON) for h in (h_ref, h_ref / 2)]
-    reference = richardson(*runs, exudyn_names(OUTPUTS), ORDER[args.road])
+    reference = richardson(*runs, exudyn_names(OUTPUTS), ORDER)
     ref_fmu_names = {n: reference[cf.EXUDYN_SIGNAL[n]] for n in OUTPUTS}
     ref_fmu_names["time"] = reference["time"]
-    print(f"- Exudyn's road: the {args.road} road; reference: Richardson (order "
-          f"{ORDER[args.road]}) of Exudyn at {h_ref * 1e3:g} and {h_ref * 5e2:g} ms "
+    print(f"- Exudyn's road: the generator's; reference: Richardson (order "
+          f"{ORDER}) of Exudyn at {h_ref * 1e3:g} and {h_ref * 5e2:g} ms "
           f"(Newton 1e-10); the two differ by "
           f"{largest_error(runs[0], runs[1], exudyn_names(ACCELERATIONS)):.2e} (body accelerations)")
 

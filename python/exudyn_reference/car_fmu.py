@@ -3,16 +3,13 @@
 The car FMUs (``CarPlant``, ``SemiActiveCar``) drive their four posts with the rig's embedded
 road generator (the filtered white noise of "Optimization of mechatronic systems: application to
 a modern car equipped with a semi-active suspension"), which the ``FourPosterRoad`` FMU also
-plays with the same defaults. Inside a communication step from t_k the car holds the road as
-its Taylor polynomial at t_k, z_k + dz_k tau + 1/2 ddz_k tau^2, with the generator's exact
-height, rate and curvature at t_k (on the noise interval that holds the step, whose curvature
-jumps at every node).
+plays with the same defaults. The car evaluates that generator exactly at every RK stage (its
+height and rate at the time since the run started; only road inputs from a host are held over
+the communication step).
 
-For the Exudyn model to see exactly that road, ``embedded_road`` samples FourPosterRoad ``fine``
+For the Exudyn model to see the same road, ``embedded_road`` samples FourPosterRoad ``fine``
 times per communication step (its outputs are the generator's exact z and dz, both continuous)
-and recovers each step's curvature ddz_k from the rate samples inside the step (a polynomial
-fit over the step, whose solution is analytic between nodes: accurate to ~1e-9 of ddz);
-``HeldRoad`` then evaluates the same piecewise-quadratic road in the tyre user functions.
+and ``EmbeddedRoad.exact`` interpolates them (cubic Hermite) in the tyre user functions.
 """
 from __future__ import annotations
 
@@ -50,7 +47,6 @@ class EmbeddedRoad:
     dt: float
     z: np.ndarray
     dz: np.ndarray
-    ddz: np.ndarray
     fine_time: np.ndarray
     fine_z: np.ndarray
     fine_dz: np.ndarray
@@ -58,11 +54,6 @@ class EmbeddedRoad:
     @property
     def time(self) -> np.ndarray:
         return np.arange(self.z.shape[1]) * self.dt
-
-    def held(self) -> dict:
-        """corner -> HeldRoad (the FMUs' road hold)."""
-        return {c: HeldRoad(self.dt, self.z[i], self.dz[i], self.ddz[i])
-                for i, c in enumerate(CORNERS)}
 
     def exact(self) -> dict:
         """corner -> the generator's road itself: cubic Hermite interpolation of the fine samples
@@ -74,11 +65,10 @@ class EmbeddedRoad:
                 for i, c in enumerate(CORNERS)}
 
 
-def embedded_road(t_end: float, dt: float = 1e-3, fine: int = 8, degree: int = 6,
+def embedded_road(t_end: float, dt: float = 1e-3, fine: int = 8,
                   start_values: dict | None = None) -> EmbeddedRoad:
     """FourPosterRoad (defaults = the car FMUs' embedded road) from 0 to t_end, sampled ``fine``
-    times per communication step ``dt``; z, dz at every t_k and the curvature ddz_k at the start
-    of each step from a least-squares polynomial of ``degree`` through the step's rate samples."""
+    times per communication step ``dt``."""
     import fmpy
 
     n = int(round(t_end / dt))
@@ -91,34 +81,8 @@ def embedded_road(t_end: float, dt: float = 1e-3, fine: int = 8, degree: int = 6
         raise RuntimeError(f"FourPosterRoad gave {res.size} rows, expected {n * fine + 1}")
     z = np.array([res[f"z_road_{c}"] for c in CORNERS])
     dz = np.array([res[f"dz_road_{c}"] for c in CORNERS])
-    s = np.arange(fine + 1) / fine
-    vandermonde = np.vander(s, degree + 1, increasing=True)
-    fit = np.linalg.pinv(vandermonde)[1]            # d/ds of the fit at s = 0
-    ddz = np.zeros((4, n + 1))
-    for i in range(4):
-        steps = np.lib.stride_tricks.sliding_window_view(dz[i], fine + 1)[::fine]
-        ddz[i, :n] = steps @ fit / dt
-    ddz[:, n] = ddz[:, n - 1]
-    return EmbeddedRoad(dt=dt, z=z[:, ::fine], dz=dz[:, ::fine], ddz=ddz,
+    return EmbeddedRoad(dt=dt, z=z[:, ::fine], dz=dz[:, ::fine],
                         fine_time=np.asarray(res["time"]), fine_z=z, fine_dz=dz)
-
-
-class HeldRoad:
-    """A road as a car FMU holds it over the communication steps: on (t_k, t_k + dt] the Taylor
-    polynomial at t_k. ``scalar(t) -> (z, dz)`` for the Exudyn tyre user functions, which are
-    evaluated at the end of each Exudyn step (steps dividing dt): t = t_k + dt belongs to step k,
-    as the last stage of the FMU's step does."""
-
-    def __init__(self, dt: float, z, dz, ddz):
-        self.dt = float(dt)
-        self._z, self._dz, self._ddz = (np.asarray(a, float).tolist() for a in (z, dz, ddz))
-        self._last = len(self._z) - 1
-
-    def scalar(self, t: float):
-        k = min(max(int(np.ceil(t / self.dt - 1e-6)) - 1, 0), self._last)
-        tau = t - k * self.dt
-        c = self._ddz[k]
-        return self._z[k] + tau * (self._dz[k] + 0.5 * tau * c), self._dz[k] + tau * c
 
 
 def run_car_fmu(model: str, t_end: float, outputs, start_values: dict | None = None,

@@ -227,7 +227,7 @@ def simulate_full_car(roads: dict, t_out, h: float = VALIDATION_STEP,
 
     ``roads``: corner -> (t, z, dz) arrays on a uniform grid covering [0, t_out[-1]]
     (interpolated by cubic Hermite polynomials), or a road object with ``scalar(t) -> (z, dz)``
-    (e.g. ``car_fmu.HeldRoad``, the road as the car FMUs hold it).
+    (e.g. ``car_fmu.EmbeddedRoad.exact()``, the car FMUs' embedded road).
     ``t_out``: increasing output times in [0, t_end]; t_end = t_out[-1] must be a whole number
     of steps h. The run starts at the static equilibrium on the road heights at t = 0 (the file's
     ``initial.static_equilibrium``; the design position for a flat start) with zero velocity.

@@ -94,11 +94,17 @@ impl TimeFunction {
 /// a communication step see a smooth, consistent signal. When only value and rate are given
 /// ([`Inputs::set`]), the acceleration is estimated from the previous rate, which makes the hold error
 /// O(Δt³) instead of O(Δt²) (it matters for stiff tyres: Kt · ½ z'' Δt² is ~10 N on a 10 Hz road).
+///
+/// An input may instead follow a time signal ([`Inputs::follow`]): it is then that signal,
+/// evaluated exactly at every time asked (every RK stage), and its held value is unused. The
+/// signals are the system's configuration, not its state: restoring a state keeps them.
 #[derive(Debug, Default)]
 pub struct Inputs {
     /// Shared by every copy: a snapshot of the inputs copies only the held values.
     names: Arc<[String]>,
     values: Vec<HeldInput>,
+    /// The signal each input follows (empty: none does), shared by every copy.
+    followed: Arc<[Option<Arc<dyn TimeSignal>>]>,
 }
 
 impl Clone for Inputs {
@@ -106,12 +112,14 @@ impl Clone for Inputs {
         Self {
             names: Arc::clone(&self.names),
             values: self.values.clone(),
+            followed: Arc::clone(&self.followed),
         }
     }
     /// Reuses the allocation (snapshots are taken without allocating).
     fn clone_from(&mut self, source: &Self) {
         self.names = Arc::clone(&source.names);
         self.values.clone_from(&source.values);
+        self.followed = Arc::clone(&source.followed);
     }
 }
 
@@ -130,7 +138,19 @@ impl Inputs {
         Self {
             names: names.into(),
             values,
+            followed: Arc::default(),
         }
+    }
+    /// Input `index` follows `signal` from now on (`None`: held again).
+    pub fn follow(&mut self, index: usize, signal: Option<Arc<dyn TimeSignal>>) {
+        let mut followed: Vec<_> = self.followed.to_vec();
+        followed.resize(self.values.len(), None);
+        followed[index] = signal;
+        self.followed = if followed.iter().all(Option::is_none) {
+            Arc::default()
+        } else {
+            followed.into()
+        };
     }
     /// The held value of every input (part of the system's state).
     pub fn held(&self) -> &[HeldInput] {
@@ -184,6 +204,9 @@ impl Inputs {
     }
     /// (value, rate, acceleration) at time t.
     pub fn eval(&self, index: usize, t: f64) -> [f64; 3] {
+        if let Some(Some(signal)) = self.followed.get(index) {
+            return signal.eval(t);
+        }
         let h = &self.values[index];
         let tau = t - h.t;
         [
@@ -209,5 +232,37 @@ impl Signal {
             Signal::Function(f) => f.eval(t),
             Signal::Input(i) => inputs.eval(*i, t),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// z = t³: a signal whose hold over a step would err (the held curvature is the start's).
+    #[derive(Debug)]
+    struct Cubic;
+    impl TimeSignal for Cubic {
+        fn eval(&self, t: f64) -> [f64; 3] {
+            [t * t * t, 3.0 * t * t, 6.0 * t]
+        }
+    }
+
+    #[test]
+    fn a_followed_input_is_its_signal_at_every_time_and_a_copy_follows_it_too() {
+        let mut inputs = Inputs::new(vec!["a".into(), "b".into()]);
+        inputs.set_with_acceleration(0, 1.0, 5.0, 0.0, 0.0);
+        inputs.set_with_acceleration(1, 1.0, 2.0, 1.0, 0.0);
+        inputs.follow(0, Some(Arc::new(Cubic)));
+        let copy = inputs.clone();
+        for t in [1.0, 1.25, 1.5, 2.0] {
+            for i in [&inputs, &copy] {
+                assert_eq!(i.eval(0, t), [t * t * t, 3.0 * t * t, 6.0 * t]);
+                // The other input stays held: 2 + (t − 1).
+                assert_eq!(i.eval(1, t), [2.0 + (t - 1.0), 1.0, 0.0]);
+            }
+        }
+        inputs.follow(0, None);
+        assert_eq!(inputs.eval(0, 2.0), [5.0, 0.0, 0.0]);
     }
 }

@@ -4,7 +4,8 @@
 //! anti-roll bars and rig tyres, its parameters set by name.
 //!
 //! The road heights are inputs held over each communication step as z + ż τ + ½ z̈ τ²
-//! ([`Car::set_road_hold`]); the valve currents are the dampers' `current` parameters.
+//! ([`Car::set_road_hold`]), or signals the car follows exactly at every RK stage
+//! ([`Car::follow_road`]); the valve currents are the dampers' `current` parameters.
 //!
 //! Signals per corner (FL, FR, RL, RR), as the car's specification defines them: `a_body` the
 //! vertical acceleration of the chassis point S1 (the coil-over's upper mount), `v_rattle` the
@@ -13,10 +14,12 @@
 //! design value), roll and pitch (Rxyz angles of the chassis), their rates and accelerations.
 use super::damper::{CvsaDamperElement, DamperModel, DamperReading};
 use super::tyre::Tyre;
+use crate::mbs::TimeSignal;
 use crate::mbs::body::{BodyRef, Marker, rxyz_accelerations, rxyz_angles, rxyz_rates};
 use crate::mbs::file::{FileError, ForceEntry, MechanismFile};
 use crate::mbs::system::{MbsError, Parameter, System};
 use nalgebra::{Matrix3, Vector3};
+use std::sync::Arc;
 
 /// The mechanism file, embedded.
 pub const MECHANISM: &str = include_str!("../../mechanisms/full_car.json");
@@ -206,6 +209,13 @@ impl Car {
         self.system
             .inputs_mut()
             .set_with_acceleration(input, t, z, dz, ddz);
+    }
+
+    /// Wheel `corner`'s road follows `road` (its height and rate at every time the dynamics are
+    /// evaluated at) instead of the hold; `None`: held again.
+    pub fn follow_road(&mut self, corner: usize, road: Option<Arc<dyn TimeSignal>>) {
+        let input = self.corners[corner].road;
+        self.system.inputs_mut().follow(input, road);
     }
 
     /// The commanded valve current of corner `corner`'s damper [A].

@@ -144,22 +144,42 @@ impl FourPosterRoad {
 
     /// (z, z', z'') of the posts FL, FR, RL, RR at `t` [s] after the start of the run.
     pub fn eval(&self, t: f64) -> [[f64; 3]; 4] {
-        self.eval_over(t, 0.0)
+        match self {
+            Self::WhiteNoise(road) => road.eval(t),
+            Self::Iso(_) => std::array::from_fn(|post| self.eval_post(post, t)),
+        }
     }
 
-    /// (z, z', z'') of the posts at the start `t` of a step of length `step`: where z'' jumps
-    /// (the white noise's nodes), the value that holds over the step, whatever the rounding
-    /// of `t` (hosts count time in different ways).
-    pub fn eval_over(&self, t: f64, step: f64) -> [[f64; 3]; 4] {
+    /// (z, z', z'') of post `post` (0..4: FL, FR, RL, RR) at `t` [s] after the start of the run.
+    pub fn eval_post(&self, post: usize, t: f64) -> [f64; 3] {
         match self {
-            Self::WhiteNoise(road) => road.eval_over(t, step),
-            Self::Iso(tracks) => [
-                tracks.left.eval(t),
-                tracks.right.eval(t),
-                tracks.left.eval(t - tracks.delay),
-                tracks.right.eval(t - tracks.delay),
-            ],
+            Self::WhiteNoise(road) => road.eval_wheel(post, t),
+            Self::Iso(tracks) => {
+                let track = if post % 2 == 0 {
+                    &tracks.left
+                } else {
+                    &tracks.right
+                };
+                let delay = if post < 2 { 0.0 } else { tracks.delay };
+                track.eval(t - delay)
+            }
         }
+    }
+}
+
+/// One post of a four-poster road as a signal of the run's time: the road at the time since
+/// `start` (an input of the car that follows it sees the road exactly at every RK stage).
+#[derive(Clone, Debug)]
+pub struct RoadPost {
+    pub road: Arc<FourPosterRoad>,
+    pub post: usize,
+    /// The run's start time [s].
+    pub start: f64,
+}
+
+impl crate::mbs::TimeSignal for RoadPost {
+    fn eval(&self, t: f64) -> [f64; 3] {
+        self.road.eval_post(self.post, t - self.start)
     }
 }
 

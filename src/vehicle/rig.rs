@@ -3,8 +3,9 @@
 //! running ride metrics. The `SemiActiveCar` and `CarPlant` FMUs are thin bindings of this.
 //!
 //! One communication step from t_k, with the car's signals y_k at t_k:
-//! 1. the road posts at t_k: the generator's exact height, rate and curvature, or the inputs'
-//!    height and rate with a curvature from their last two rates ([`RateHistory`]);
+//! 1. the road posts: the generator's, which the car follows exactly at every RK stage (time
+//!    since the run started), or the inputs' height and rate at t_k with a curvature from their
+//!    last two rates ([`RateHistory`]), held over the step;
 //! 2. the valve currents at t_k: the controller's i_k = c(x_k, y_k) (direct feedthrough), or
 //!    the inputs';
 //! 3. the car advances to t_{k+1} with the road held and the currents held;
@@ -14,7 +15,7 @@
 //! This is the coupling a Gauss-Seidel master gives the car and the controller FMUs, so the
 //! integrated model and the coupled units agree.
 use super::car::{Car, CarSignals, CarStructure};
-use super::four_poster::FourPosterRoad;
+use super::four_poster::{FourPosterRoad, RoadPost};
 use super::ride_metrics::{RideMetrics, RideSample, RideValues};
 use super::road_hold::RateHistory;
 use crate::control::{ControllerState, Measurements, SemiActiveController};
@@ -24,7 +25,7 @@ use std::sync::Arc;
 /// Where the road heights come from.
 #[derive(Clone, Debug)]
 pub enum RoadSource {
-    /// The rig's generator, evaluated exactly at every communication point (time since the run
+    /// The rig's generator, evaluated exactly wherever the dynamics are (time since the run
     /// started).
     Generator(Arc<FourPosterRoad>),
     /// Heights and rates set from outside before every step.
@@ -93,6 +94,7 @@ impl Rig {
         };
         let mut car = Car::build(structure, values, heights).map_err(|e| e.to_string())?;
         car.system_mut().set_time(start_time);
+        follow_generator(&mut car, &road, start_time);
         let signals = car.signals();
         let mut metrics = RideMetrics::new(car.static_loads(), step);
         metrics.update(start_time, &sample(&signals));
@@ -164,16 +166,12 @@ impl Rig {
     ) -> Result<(), MbsError> {
         self.car.system_mut().set_time(time);
         self.car.system().backup_into(&mut self.backup);
-        let since_start = time - self.state.start_time;
-        for k in 0..4 {
-            let [z, dz, ddz] = match &self.road {
-                RoadSource::Generator(road) => road.eval_over(since_start, step)[k],
-                RoadSource::Inputs => {
-                    let (z, dz) = (inputs.z_road[k], inputs.dz_road[k]);
-                    [z, dz, self.state.history[k].curvature(time, dz)]
-                }
-            };
-            self.car.set_road_hold(k, z, dz, ddz);
+        if let RoadSource::Inputs = self.road {
+            for k in 0..4 {
+                let (z, dz) = (inputs.z_road[k], inputs.dz_road[k]);
+                let ddz = self.state.history[k].curvature(time, dz);
+                self.car.set_road_hold(k, z, dz, ddz);
+            }
         }
         self.state.currents = self.currents_at(inputs);
         for (k, &i) in self.state.currents.iter().enumerate() {
@@ -233,6 +231,9 @@ impl Rig {
     /// Back to a saved state of a run of the same car (same structure and parameters).
     pub fn restore(&mut self, state: &RigState) -> Result<(), MbsError> {
         self.car.system_mut().restore(&state.car)?;
+        if state.start_time != self.state.start_time {
+            follow_generator(&mut self.car, &self.road, state.start_time);
+        }
         let signals = match state.signals {
             Some(signals) => signals,
             None => self.car.signals(),
@@ -246,6 +247,20 @@ impl Rig {
             start_time: state.start_time,
         };
         Ok(())
+    }
+}
+
+/// The car's wheels follow the generator's posts (a run that started at `start_time`).
+fn follow_generator(car: &mut Car, road: &RoadSource, start_time: f64) {
+    if let RoadSource::Generator(road) = road {
+        for post in 0..4 {
+            let signal = RoadPost {
+                road: Arc::clone(road),
+                post,
+                start: start_time,
+            };
+            car.follow_road(post, Some(Arc::new(signal)));
+        }
     }
 }
 

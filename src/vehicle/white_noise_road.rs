@@ -238,28 +238,25 @@ impl WhiteNoiseRoad {
 
     /// (z, z', z'') of each wheel at `t` [s] from the start of the run.
     pub fn eval(&self, t: f64) -> [[f64; 3]; 4] {
-        self.eval_in(t, t)
-    }
-
-    /// (z, z', z'') at the start `t` of a step of length `step`, on the noise interval that
-    /// holds the step's first moments (up to half a step or half an interval later, whichever
-    /// comes first). z'' jumps at the nodes; where a step starts on a node, a time one
-    /// rounding error early or late must not pick the other interval's z''. A step longer than
-    /// the interval starts on its own interval: the solution is never extrapolated by more
-    /// than half an interval.
-    pub fn eval_over(&self, t: f64, step: f64) -> [[f64; 3]; 4] {
-        self.eval_in(t, t + 0.5 * step.clamp(0.0, self.interval))
-    }
-
-    /// (z, z', z'') at `t` on the interval that holds `t_interval` (the solution of an
-    /// interval is analytic, so it extends a little beyond its nodes).
-    fn eval_in(&self, t: f64, t_interval: f64) -> [[f64; 3]; 4] {
-        let last = self.nodes.len() - 1;
-        let t = t.max(0.0);
-        let k = ((t_interval.max(0.0) / self.interval).floor() as usize).min(last);
-        let tau = t - k as f64 * self.interval;
+        let (k, tau) = self.interval_of(t);
         let wheels = &self.nodes[k];
         std::array::from_fn(|j| self.filter.eval(&wheels[j], tau))
+    }
+
+    /// (z, z', z'') of wheel `wheel` (0..4) at `t` [s] from the start of the run. z and z' are
+    /// continuous at the nodes, so a time one rounding error early or late moves them by a
+    /// rounding error only (z'' steps there).
+    pub fn eval_wheel(&self, wheel: usize, t: f64) -> [f64; 3] {
+        let (k, tau) = self.interval_of(t);
+        self.filter.eval(&self.nodes[k][wheel], tau)
+    }
+
+    /// The noise interval that holds `t` (the last one after the run) and the time into it.
+    fn interval_of(&self, t: f64) -> (usize, f64) {
+        let last = self.nodes.len() - 1;
+        let t = t.max(0.0);
+        let k = ((t / self.interval).floor() as usize).min(last);
+        (k, t - k as f64 * self.interval)
     }
 }
 

@@ -9,14 +9,14 @@ equipped with a semi-active suspension", 4.2 cm peak). The Exudyn model is
 ``bench/car_vs_exudyn.py`` times): 13 bodies, the same joints, coil springs, linear dampers,
 anti-roll bars and tyres, generalised-alpha at its validation step (0.25 ms, Newton to 1e-10).
 
-The same road: Exudyn's tyre functions evaluate the road exactly as the FMU holds it over each
-communication step (``car_fmu.HeldRoad``: the Taylor polynomial of the embedded generator at
-the step's start, taken from the FourPosterRoad FMU, which plays the same generator).
+The same road: the FMU evaluates its embedded generator exactly at every RK stage, and Exudyn's
+tyre functions evaluate that generator too (``car_fmu.EmbeddedRoad.exact``: the FourPosterRoad
+FMU, which plays the same generator, sampled 8 times per millisecond and interpolated by cubic
+Hermite polynomials; z and dz are continuous, so that is the generator to ~1e-11 m).
 
-What remains (0.016-0.023 % on every signal) is Exudyn's step error: its difference from the FMU
-halves with each halving of its step down to 0.03 ms (first order on this road, whose held
-height and rate jump at every 1 ms node; see python/exudyn_reference/README.md), while the FMU's
-own integration error at 1 ms is 7e-7 of the accelerations.
+What remains is Exudyn's step error: its difference from the FMU quarters with each halving of
+its step (second order on this C1 road), while the FMU's own integration error at 1 ms is 7e-7
+of the accelerations.
 
 Errors are RMS(FMU - Exudyn) / RMS(Exudyn signal), the tyre forces' signal being their dynamic
 part (force minus static load; with the static load in it the ratio would be ~10x smaller and
@@ -54,11 +54,11 @@ STATIC_LOAD_TOLERANCE = 1e-6
 #: against the exact design loads.
 DESIGN_LOAD_TOLERANCE = 1e-3
 SIGNALS = cf.BODY_ACCELERATIONS + cf.TYRE_FORCES + cf.CORNER_ACCELERATIONS
-#: What remains at Exudyn's validation step is its step error (measured 0.016-0.023 %); 5x that
-#: still fails small modelling differences (2 s, Exudyn's model changed: the rear bar's rate
+#: What remains at Exudyn's validation step is its step error (measured 0.005-0.0067 % on the
+#: exact road); 3x that still fails small modelling differences (2 s, Exudyn's model changed: the rear bar's rate
 #: +10 % gives 0.51 % in roll acceleration, one damper +5 % 2.0 % in heave acceleration, one
 #: tyre's damping +20 % 1.3 % of its force).
-AGREEMENT = 1e-3
+AGREEMENT = 2e-4
 
 
 @lru_cache(maxsize=None)
@@ -74,7 +74,7 @@ def _fmu():
 @lru_cache(maxsize=None)
 def _exudyn():
     road = _road()
-    return fc.simulate_full_car(road.held(), road.time)
+    return fc.simulate_full_car(road.exact(), road.time)
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -116,16 +116,16 @@ def test_body_accelerations_and_tyre_forces_within_one_percent_rms():
 
 
 def test_the_remaining_difference_is_exudyns_step_error():
-    """Every signal agrees within 0.1 % (5x the measured difference), and the difference is
-    Exudyn's: over the first second Exudyn at twice its step (0.5 ms) differs from the FMU twice
-    as much (first order on the held road; the FMU's own integration error is 7e-7)."""
+    """Every signal agrees within 0.02 % (3x the measured difference), and the difference is
+    Exudyn's: over the first second Exudyn at twice its step (0.5 ms) differs from the FMU four
+    times as much (second order; the FMU's own integration error is 7e-7)."""
     fmu, ex = _fmu(), _exudyn()
     static = {n: DESIGN_LOAD[n[-2:]] for n in cf.TYRE_FORCES}
     errors = cf.relative_errors(fmu, ex, SIGNALS, static)
     worst = max(errors, key=errors.get)
     assert errors[worst] < AGREEMENT, worst
     road, n = _road(), int(round(1.0 / _road().dt)) + 1
-    coarse = fc.simulate_full_car(road.held(), road.time[:n], h=2 * fc.VALIDATION_STEP)
+    coarse = fc.simulate_full_car(road.exact(), road.time[:n], h=2 * fc.VALIDATION_STEP)
     first = {k: np.asarray(fmu[k])[:n] for k in SIGNALS}
     fine = {k: np.asarray(ex[k])[:n] for k in fc.SIGNALS}
     ratio = {k: cf.relative_errors(first, coarse, [k])[k] / cf.relative_errors(first, fine, [k])[k]
@@ -134,19 +134,23 @@ def test_the_remaining_difference_is_exudyns_step_error():
           f"{2e3 * fc.VALIDATION_STEP:g} ms against {1e3 * fc.VALIDATION_STEP:g} ms: "
           + ", ".join(f"{k} {r:.2f}x" for k, r in ratio.items()))
     for k, r in ratio.items():
-        assert 1.6 < r < 2.6, k
+        assert 3.5 < r < 4.5, k
 
 
-def test_held_road_curvature_is_converged():
-    """The curvature Exudyn's road hold uses, recovered from FourPosterRoad's rate samples
-    inside each step, does not change when the samples and the fit are refined (8 samples and
-    degree 6 against 16 and degree 8): the hold is the FMU's to ~1e-9 of its curvature."""
-    coarse = _road()
-    fine = cf.embedded_road(1.0, fine=16, degree=8)
-    n = fine.z.shape[1]
-    scale = np.abs(fine.ddz).max()
-    change = np.abs(coarse.ddz[:, :n - 1] - fine.ddz[:, :n - 1]).max() / scale
-    print(f"\ncurvature change, 8 -> 16 samples per step: {change:.1e} of max |ddz| {scale:.3g} m/s2")
-    assert scale > 10.0
-    assert change < 1e-7
-    assert np.array_equal(coarse.z[:, :n], fine.z) and np.array_equal(coarse.dz[:, :n], fine.dz)
+def test_exudyns_road_is_the_generators():
+    """The road Exudyn's tyres read (cubic Hermite through FourPosterRoad's exact z and dz every
+    1/8 ms) is the generator the FMU evaluates at its RK stages: halfway between the samples,
+    where the interpolation errs most, FourPosterRoad sampled every 1/16 ms differs from it by
+    less than 1e-10 m in height and 1e-8 m/s in rate (the cubic's remainder bound h^4/384 times
+    the fourth derivative is ~4e-11 m with the rig filter's 195 rad/s at 4 cm; measured ~1e-11 m
+    and ~5e-10 m/s)."""
+    roads, fine = _road().exact(), cf.embedded_road(1.0, fine=16)
+    t = fine.fine_time[1::2]
+    dz_peak = np.abs(fine.fine_dz).max()
+    for i, c in enumerate(cf.CORNERS):
+        z, dz = np.array([roads[c].scalar(float(tt)) for tt in t]).T
+        dev_z = np.abs(z - fine.fine_z[i, 1::2]).max()
+        dev_dz = np.abs(dz - fine.fine_dz[i, 1::2]).max()
+        print(f"\n{c}: height {dev_z:.1e} m, rate {dev_dz:.1e} m/s of peak {dz_peak:.3g} m/s", end="")
+        assert dev_z < 1e-10 and dev_dz < 1e-8, c
+    assert dz_peak > 0.1, "the road must move"

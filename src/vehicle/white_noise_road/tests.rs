@@ -173,30 +173,30 @@ fn impossible_specifications_are_refused() {
 }
 
 #[test]
-fn a_step_that_starts_on_a_node_holds_the_same_curvature_whatever_the_rounding_of_its_start() {
+fn height_and_rate_at_a_node_do_not_depend_on_the_rounding_of_the_time() {
+    // Hosts reach the node 0.044 s one rounding error early or late; the car's tyres read the
+    // wheels' z and z' there, which are continuous, so either interval gives them to rounding.
     let road = WhiteNoiseRoad::generate(&paper_road(4)).unwrap();
-    let (step, node): (f64, f64) = (1e-3, 44e-3);
-    // Hosts reach the node 0.044 s one rounding error early or late.
+    let node: f64 = 44e-3;
     let (early, late): (f64, f64) = (node - 7e-18, node + 7e-18);
     assert!(early < node && late > node && (node / 1e-3).floor() != (early / 1e-3).floor());
     let reference = road.eval(node);
     for t in [early, node, late] {
-        let held = road.eval_over(t, step);
-        for (wheel, (h, r)) in held.iter().zip(&reference).enumerate() {
+        for (wheel, r) in reference.iter().enumerate() {
+            let w = road.eval_wheel(wheel, t);
             assert!(
-                (h[2] - r[2]).abs() < 1e-9 * r[2].abs().max(1.0),
-                "wheel {wheel} at {t:e}: z'' {} vs {}",
-                h[2],
-                r[2]
+                (w[0] - r[0]).abs() < 1e-15 && (w[1] - r[1]).abs() < 1e-12,
+                "wheel {wheel} at {t:e}: {w:?} vs {r:?}"
             );
-            assert!((h[0] - r[0]).abs() < 1e-15 && (h[1] - r[1]).abs() < 1e-12);
         }
     }
-    // A long step that starts just after a node stays on that node's interval.
-    let long = road.eval_over(node + 1e-6, 0.5);
-    let plain = road.eval(node + 1e-6);
-    assert!((0..4).all(|j| (long[j][2] - plain[j][2]).abs() < 1e-9 * plain[j][2].abs().max(1.0)));
-    // The plain evaluation one rounding error early is on the interval before, whose z'' differs.
+    // One rounding error early is on the interval before, whose z'' differs: the test is
+    // one of continuity, not of picking the same interval.
     let before = road.eval(early);
     assert!((0..4).any(|j| (before[j][2] - reference[j][2]).abs() > 1.0));
+    // A wheel alone is that wheel of the four.
+    for t in [0.0, 0.0123, 5.5, 100.0] {
+        let all = road.eval(t);
+        assert!((0..4).all(|j| road.eval_wheel(j, t) == all[j]));
+    }
 }
