@@ -4,7 +4,8 @@
 //!
 //! One communication step from t_k, with the car's signals y_k at t_k:
 //! 1. the road posts: the generator's, which the car follows exactly at every RK stage (time
-//!    since the run started), or the inputs' height and rate at t_k with a curvature from their
+//!    since the run started; the step's ends rounded to whole nanoseconds so that every host
+//!    takes the same step), or the inputs' height and rate at t_k with a curvature from their
 //!    last two rates ([`RateHistory`]), held over the step;
 //! 2. the valve currents at t_k: the controller's i_k = c(x_k, y_k) (direct feedthrough), or
 //!    the inputs';
@@ -164,6 +165,7 @@ impl Rig {
         max_step: f64,
         inputs: &RigInputs,
     ) -> Result<(), MbsError> {
+        let (time, step) = self.clock(time, step);
         self.car.system_mut().set_time(time);
         self.car.system().backup_into(&mut self.backup);
         if let RoadSource::Inputs = self.road {
@@ -200,6 +202,25 @@ impl Rig {
         // The currents the next step will use, as outputs at the new time.
         self.state.currents = self.currents_at(inputs);
         Ok(())
+    }
+
+    /// The step from `time` by `step` as the run counts it: on the generator's road, both ends
+    /// on its clock ([`on_road_clock`]: whole nanoseconds since the start), so that hosts whose
+    /// communication points and step sizes differ by rounding errors (libcosim counts integer
+    /// nanoseconds, ecos adds the step to its clock and drifts by 1e-13 s, fmpy subtracts
+    /// communication points) take bitwise the same step; with road inputs the host's (its
+    /// inputs hold its own rounding anyway). A step shorter than the clock's resolution stays
+    /// the host's.
+    fn clock(&self, time: f64, step: f64) -> (f64, f64) {
+        if let RoadSource::Inputs = self.road {
+            return (time, step);
+        }
+        let start = self.state.start_time;
+        let (t0, t1) = (
+            start + on_road_clock(time - start),
+            start + on_road_clock(time + step - start),
+        );
+        if t1 > t0 { (t0, t1 - t0) } else { (time, step) }
     }
 
     /// The run's state.
@@ -248,6 +269,13 @@ impl Rig {
         };
         Ok(())
     }
+}
+
+/// The time since the start on the generator's clock: rounded to whole nanoseconds. A
+/// communication point that is not a whole number of nanoseconds moves by at most half a
+/// nanosecond (the road by z' · 0.5 ns: 3e-10 m on the paper's road).
+fn on_road_clock(since_start: f64) -> f64 {
+    (since_start * 1e9).round() / 1e9
 }
 
 /// The car's wheels follow the generator's posts (a run that started at `start_time`).

@@ -55,6 +55,7 @@ impl System {
         }
     }
 
+    #[inline]
     pub(crate) fn row_bodies(&self, j: usize) -> (Option<usize>, Option<usize>) {
         (
             self.joints[j].marker1.body.index(),
@@ -63,6 +64,7 @@ impl System {
     }
 
     /// M⁻¹ times a generalized vector of one body.
+    #[inline]
     pub(crate) fn apply_inv_mass(&self, body: usize, v: &[Vector3<f64>; 2]) -> [Vector3<f64>; 2] {
         [
             self.ws.inv_mass[body] * v[0],
@@ -81,6 +83,7 @@ impl System {
     /// Solves the index-1 equations at the current state and time: fills accelerations and λ.
     pub fn evaluate_dynamics(&mut self) {
         self.dynamics(true);
+        self.state.memory.lambda.copy_from_slice(&self.ws.lambda);
     }
 
     /// [`Self::evaluate_dynamics`]; with `refactorize` false the stored factorisation (from a
@@ -122,9 +125,11 @@ impl System {
         } else {
             SchurStart::Guess
         };
-        self.solve_schur(&rhs, &mut lambda, start, target);
+        let formed = self.solve_schur(&rhs, &mut lambda, start, target);
         let mut reaction = std::mem::take(&mut self.ws.delta);
-        self.inverse_mass_jacobian_transpose(&lambda, &mut reaction);
+        if !formed {
+            self.inverse_mass_jacobian_transpose(&lambda, &mut reaction);
+        }
         for (a, d) in self.ws.acc.iter_mut().zip(&reaction) {
             a[0] -= d[0];
             a[1] -= d[1];

@@ -266,6 +266,7 @@ pub struct System {
     pub(crate) ws: Workspace,
 }
 
+#[inline]
 pub(crate) fn dot6(a: &[Vector3<f64>; 2], b: &[Vector3<f64>; 2]) -> f64 {
     a[0].dot(&b[0]) + a[1].dot(&b[1])
 }

@@ -122,9 +122,11 @@ impl System {
         let mut multiplier = std::mem::take(&mut self.ws.correction);
         // The correction only has to bring the residual well below the projection tolerance.
         let target = 1e-2 * self.settings.projection_tolerance;
-        self.solve_schur(&rhs, &mut multiplier, start, target);
+        let formed = self.solve_schur(&rhs, &mut multiplier, start, target);
         let mut delta = std::mem::take(&mut self.ws.delta);
-        self.inverse_mass_jacobian_transpose(&multiplier, &mut delta);
+        if !formed {
+            self.inverse_mass_jacobian_transpose(&multiplier, &mut delta);
+        }
         for (i, d) in delta.iter().enumerate() {
             apply(self.state.bodies.body_mut(i), d);
         }

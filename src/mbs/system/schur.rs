@@ -369,14 +369,21 @@ impl System {
     /// exact, matrix-free products S x = Φ_q M⁻¹ Φ_qᵀ x then gains two to four digits per sweep,
     /// so one factorisation serves several RK4 steps, their projections and outputs. If
     /// refinement stalls (a fast-moving mechanism) S is refactorised here. Stops at
-    /// |b − S x| ≤ `target`.
-    pub(crate) fn solve_schur(&mut self, b: &[f64], x: &mut [f64], start: SchurStart, target: f64) {
+    /// |b − S x| ≤ `target`. Returns whether `ws.delta` holds M⁻¹ Φ_qᵀ x of the returned x (the
+    /// refinement's last product, which the caller then need not form again).
+    pub(crate) fn solve_schur(
+        &mut self,
+        b: &[f64],
+        x: &mut [f64],
+        start: SchurStart,
+        target: f64,
+    ) -> bool {
         if start != SchurStart::Guess {
             x.copy_from_slice(b);
             self.state.memory.schur.solve(x);
         }
         if start == SchurStart::Direct {
-            return;
+            return false;
         }
         let mut residual = std::mem::take(&mut self.ws.residual);
         let mut per_body = std::mem::take(&mut self.ws.delta);
@@ -409,9 +416,11 @@ impl System {
         }
         self.ws.residual = residual;
         self.ws.delta = per_body;
+        converged
     }
 
     /// Φ_q applied to per-body generalized vectors.
+    #[inline]
     pub(crate) fn jacobian_times(
         &self,
         r: usize,
