@@ -155,7 +155,7 @@ impl FourPosterRoad {
         match self {
             Self::WhiteNoise(road) => road.eval_wheel(post, t),
             Self::Iso(tracks) => {
-                let track = if post % 2 == 0 {
+                let track = if post.is_multiple_of(2) {
                     &tracks.left
                 } else {
                     &tracks.right
