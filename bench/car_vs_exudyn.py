@@ -23,9 +23,10 @@ Accuracy, the largest RMS error of the body accelerations (heave, pitch, roll an
 corner accelerations a_body_*) relative to their RMS:
 * Exudyn and CarPlant against a converged reference: the Richardson extrapolation of Exudyn at
   ``--reference-step`` and half of it with Newton to 1e-10 on the same road (second order: the
-  error quarters with each halving). CarPlant at max_step = 1/8 ms is shown against it too;
+  error quarters with each halving). CarPlant at max_step = 0.2 ms (the smallest it accepts)
+  is shown against it too;
 * SemiActiveCar (its map dampers and controller have no Exudyn counterpart) against itself with
-  internal steps of 1/8 ms (max_step; the controller still samples at 1 ms, as in any run).
+  internal steps of 0.2 ms (max_step; the controller still samples at 1 ms, as in any run).
 From Exudyn's errors at its steps (a power law) the script finds the step at which Exudyn's
 error equals each FMU's, and gives the ratio of Exudyn's time there (its time per step is about
 constant, so the time at the nearest measured step scaled by the step ratio) to the FMU's.
@@ -68,7 +69,8 @@ FMU_RUNS = (("SemiActiveCar, map dampers, standard controller", "SemiActiveCar",
             ("SemiActiveCar, hydraulic dampers, standard controller", "SemiActiveCar",
              {"damper_model": 2}),
             ("CarPlant, linear dampers, passive", "CarPlant", {"damper_model": 0}))
-FINE_MAX_STEP = DT / 8
+#: the finest internal step the car FMUs accept (their max_step is at least 0.2 ms)
+FINE_MAX_STEP = 2e-4
 
 
 def run_fmu_in_process(model: str, t_end: float, start_values: dict):
