@@ -3,8 +3,10 @@
 //! running ride metrics. The `SemiActiveCar` and `CarPlant` FMUs are thin bindings of this.
 //!
 //! One communication step from t_k, with the car's signals y_k at t_k:
-//! 1. the road posts at t_k: the generator's exact height, rate and curvature, or the inputs'
-//!    height and rate with a curvature from their last two rates ([`RateHistory`]);
+//! 1. the road posts: the generator's, which the car follows exactly at every RK stage (time
+//!    since the run started; the step's ends rounded to whole nanoseconds so that every host
+//!    takes the same step), or the inputs' height and rate at t_k with a curvature from their
+//!    last two rates ([`RateHistory`]), held over the step;
 //! 2. the valve currents at t_k: the controller's i_k = c(x_k, y_k) (direct feedthrough), or
 //!    the inputs';
 //! 3. the car advances to t_{k+1} with the road held and the currents held;
@@ -14,7 +16,7 @@
 //! This is the coupling a Gauss-Seidel master gives the car and the controller FMUs, so the
 //! integrated model and the coupled units agree.
 use super::car::{Car, CarSignals, CarStructure};
-use super::four_poster::FourPosterRoad;
+use super::four_poster::{FourPosterRoad, RoadPost};
 use super::ride_metrics::{RideMetrics, RideSample, RideValues};
 use super::road_hold::RateHistory;
 use crate::control::{ControllerState, Measurements, SemiActiveController};
@@ -24,7 +26,7 @@ use std::sync::Arc;
 /// Where the road heights come from.
 #[derive(Clone, Debug)]
 pub enum RoadSource {
-    /// The rig's generator, evaluated exactly at every communication point (time since the run
+    /// The rig's generator, evaluated exactly wherever the dynamics are (time since the run
     /// started).
     Generator(Arc<FourPosterRoad>),
     /// Heights and rates set from outside before every step.
@@ -93,6 +95,7 @@ impl Rig {
         };
         let mut car = Car::build(structure, values, heights).map_err(|e| e.to_string())?;
         car.system_mut().set_time(start_time);
+        follow_generator(&mut car, &road, start_time);
         let signals = car.signals();
         let mut metrics = RideMetrics::new(car.static_loads(), step);
         metrics.update(start_time, &sample(&signals));
@@ -162,18 +165,15 @@ impl Rig {
         max_step: f64,
         inputs: &RigInputs,
     ) -> Result<(), MbsError> {
+        let (time, step) = self.clock(time, step);
         self.car.system_mut().set_time(time);
         self.car.system().backup_into(&mut self.backup);
-        let since_start = time - self.state.start_time;
-        for k in 0..4 {
-            let [z, dz, ddz] = match &self.road {
-                RoadSource::Generator(road) => road.eval_over(since_start, step)[k],
-                RoadSource::Inputs => {
-                    let (z, dz) = (inputs.z_road[k], inputs.dz_road[k]);
-                    [z, dz, self.state.history[k].curvature(time, dz)]
-                }
-            };
-            self.car.set_road_hold(k, z, dz, ddz);
+        if let RoadSource::Inputs = self.road {
+            for k in 0..4 {
+                let (z, dz) = (inputs.z_road[k], inputs.dz_road[k]);
+                let ddz = self.state.history[k].curvature(time, dz);
+                self.car.set_road_hold(k, z, dz, ddz);
+            }
         }
         self.state.currents = self.currents_at(inputs);
         for (k, &i) in self.state.currents.iter().enumerate() {
@@ -202,6 +202,25 @@ impl Rig {
         // The currents the next step will use, as outputs at the new time.
         self.state.currents = self.currents_at(inputs);
         Ok(())
+    }
+
+    /// The step from `time` by `step` as the run counts it: on the generator's road, both ends
+    /// on its clock ([`on_road_clock`]: whole nanoseconds since the start), so that hosts whose
+    /// communication points and step sizes differ by rounding errors (libcosim counts integer
+    /// nanoseconds, ecos adds the step to its clock and drifts by 1e-13 s, fmpy subtracts
+    /// communication points) take bitwise the same step; with road inputs the host's (its
+    /// inputs hold its own rounding anyway). A step shorter than the clock's resolution stays
+    /// the host's.
+    fn clock(&self, time: f64, step: f64) -> (f64, f64) {
+        if let RoadSource::Inputs = self.road {
+            return (time, step);
+        }
+        let start = self.state.start_time;
+        let (t0, t1) = (
+            start + on_road_clock(time - start),
+            start + on_road_clock(time + step - start),
+        );
+        if t1 > t0 { (t0, t1 - t0) } else { (time, step) }
     }
 
     /// The run's state.
@@ -233,6 +252,9 @@ impl Rig {
     /// Back to a saved state of a run of the same car (same structure and parameters).
     pub fn restore(&mut self, state: &RigState) -> Result<(), MbsError> {
         self.car.system_mut().restore(&state.car)?;
+        if state.start_time != self.state.start_time {
+            follow_generator(&mut self.car, &self.road, state.start_time);
+        }
         let signals = match state.signals {
             Some(signals) => signals,
             None => self.car.signals(),
@@ -246,6 +268,27 @@ impl Rig {
             start_time: state.start_time,
         };
         Ok(())
+    }
+}
+
+/// The time since the start on the generator's clock: rounded to whole nanoseconds. A
+/// communication point that is not a whole number of nanoseconds moves by at most half a
+/// nanosecond (the road by z' · 0.5 ns: 3e-10 m on the paper's road).
+fn on_road_clock(since_start: f64) -> f64 {
+    (since_start * 1e9).round() / 1e9
+}
+
+/// The car's wheels follow the generator's posts (a run that started at `start_time`).
+fn follow_generator(car: &mut Car, road: &RoadSource, start_time: f64) {
+    if let RoadSource::Generator(road) = road {
+        for post in 0..4 {
+            let signal = RoadPost {
+                road: Arc::clone(road),
+                post,
+                start: start_time,
+            };
+            car.follow_road(post, Some(Arc::new(signal)));
+        }
     }
 }
 
