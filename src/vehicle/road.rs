@@ -3,12 +3,19 @@ use std::f64::consts::PI;
 
 /// Road height z(t) = s(t) Σ A_k sin(ω_k t + φ_k) seen by a vehicle at constant speed, with a
 /// half-cosine fade-in s(t) over `fade_in` seconds so the run starts from a flat road.
+///
+/// The frequencies are equally spaced, ω_k = ω₀ + k Δω, so with c_k = A_k e^{iφ_k} and
+/// r = e^{iΔω t} the sum is Im(e^{iω₀ t} Σ c_k r^k): a polynomial in r, evaluated by Horner's
+/// rule in complex arithmetic (two `sin_cos` per evaluation instead of one per harmonic; the car
+/// evaluates its four posts at every RK stage). z' and z'' are the same polynomials with
+/// c_k ω_k and c_k ω_k².
 #[derive(Debug, Clone)]
 pub struct HarmonicRoad {
-    amplitudes: Vec<f64>,
-    /// Temporal circular frequencies ω_k = 2π n_k v.
-    omegas: Vec<f64>,
-    phases: Vec<f64>,
+    /// ω₀ and Δω [rad/s].
+    omega0: f64,
+    d_omega: f64,
+    /// Per harmonic k: (re, im) of c_k, c_k ω_k and c_k ω_k².
+    coefficients: Vec<[f64; 6]>,
     fade_in: f64,
 }
 
@@ -60,32 +67,42 @@ impl HarmonicRoad {
         let count = p.harmonics.max(1);
         let dn = (p.n_max - p.n_min) / count as f64;
         let mut rng = p.seed;
-        let mut road = Self {
-            amplitudes: Vec::new(),
-            omegas: Vec::new(),
-            phases: Vec::new(),
+        let omega = |k: f64| 2.0 * PI * (p.n_min + (k + 0.5) * dn) * p.speed;
+        let coefficients = (0..count)
+            .map(|k| {
+                let n = p.n_min + (k as f64 + 0.5) * dn;
+                let gd = p.gd0 * (n / N0).powf(-p.waviness);
+                let amplitude = (2.0 * gd * dn).sqrt();
+                let phase = 2.0 * PI * (splitmix64(&mut rng) >> 11) as f64 / (1u64 << 53) as f64;
+                let w = omega(k as f64);
+                let (s, c) = phase.sin_cos();
+                let (re, im) = (amplitude * c, amplitude * s);
+                [re, im, re * w, im * w, re * w * w, im * w * w]
+            })
+            .collect();
+        Self {
+            omega0: omega(0.0),
+            d_omega: omega(1.0) - omega(0.0),
+            coefficients,
             fade_in: p.fade_in,
-        };
-        for k in 0..count {
-            let n = p.n_min + (k as f64 + 0.5) * dn;
-            let gd = p.gd0 * (n / N0).powf(-p.waviness);
-            road.amplitudes.push((2.0 * gd * dn).sqrt());
-            road.omegas.push(2.0 * PI * n * p.speed);
-            road.phases
-                .push(2.0 * PI * (splitmix64(&mut rng) >> 11) as f64 / (1u64 << 53) as f64);
         }
-        road
     }
 
     /// (z, z', z'') at time t.
     pub fn eval(&self, t: f64) -> [f64; 3] {
-        let (mut z, mut dz, mut ddz) = (0.0, 0.0, 0.0);
-        for ((a, w), p) in self.amplitudes.iter().zip(&self.omegas).zip(&self.phases) {
-            let (s, c) = (w * t + p).sin_cos();
-            z += a * s;
-            dz += a * w * c;
-            ddz -= a * w * w * s;
+        let (sr, cr) = (self.d_omega * t).sin_cos();
+        let mut sum = [0.0; 6];
+        for c in self.coefficients.iter().rev() {
+            for j in (0..6).step_by(2) {
+                let (re, im) = (sum[j], sum[j + 1]);
+                sum[j] = re * cr - im * sr + c[j];
+                sum[j + 1] = re * sr + im * cr + c[j + 1];
+            }
         }
+        let (s0, c0) = (self.omega0 * t).sin_cos();
+        let im = |j: usize| sum[j] * s0 + sum[j + 1] * c0;
+        let re = |j: usize| sum[j] * c0 - sum[j + 1] * s0;
+        let (z, dz, ddz) = (im(0), re(2), -im(4));
         let [f, df, ddf] = self.fade(t);
         [f * z, df * z + f * dz, ddf * z + 2.0 * df * dz + f * ddz]
     }
@@ -164,4 +181,50 @@ pub fn iso8608_entry(
         name: String::new(),
         fields,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The road's definition summed harmonic by harmonic: z = s Σ A_k sin(ω_k t + φ_k).
+    fn direct(p: &Iso8608, t: f64) -> [f64; 3] {
+        let dn = (p.n_max - p.n_min) / p.harmonics as f64;
+        let mut rng = p.seed;
+        let (mut z, mut dz, mut ddz) = (0.0, 0.0, 0.0);
+        for k in 0..p.harmonics {
+            let n = p.n_min + (k as f64 + 0.5) * dn;
+            let a = (2.0 * p.gd0 * (n / 0.1).powf(-p.waviness) * dn).sqrt();
+            let phase = 2.0 * PI * (splitmix64(&mut rng) >> 11) as f64 / (1u64 << 53) as f64;
+            let w = 2.0 * PI * n * p.speed;
+            let (s, c) = (w * t + phase).sin_cos();
+            z += a * s;
+            dz += a * w * c;
+            ddz -= a * w * w * s;
+        }
+        [z, dz, ddz]
+    }
+
+    #[test]
+    fn horner_evaluation_equals_the_harmonic_sum() {
+        let p = Iso8608 {
+            harmonics: 1000,
+            fade_in: 0.0,
+            ..Iso8608::class_c(20.0, 7)
+        };
+        let road = HarmonicRoad::iso8608(&p);
+        for t in [0.0, 0.37, 3.0001, 11.9995, 250.0, 3600.0] {
+            let (fast, exact) = (road.eval(t), direct(&p, t));
+            let scale = [0.02, 2.0, 2000.0];
+            for i in 0..3 {
+                let tol = 1e-11 * scale[i] * (1.0 + t / 100.0);
+                assert!(
+                    (fast[i] - exact[i]).abs() < tol,
+                    "derivative {i} at t = {t}: {} vs {}",
+                    fast[i],
+                    exact[i]
+                );
+            }
+        }
+    }
 }
