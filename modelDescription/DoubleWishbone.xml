@@ -188,43 +188,43 @@
     </ScalarVariable>
     <!-- index 28 -->
     <ScalarVariable name="m1" valueReference="100" causality="parameter" variability="fixed"
-        description="Mass of body 1, chassis quarter; at most 1500 kg, a quarter of the heaviest passenger cars (far heavier designs put the static equilibrium beyond the suspension's travel, or at the linkage's dead point, and initialization fails naming that)">
-      <Real unit="kg" start="420.0" min="1.0" max="1500.0"/>
+        description="Mass of body 1, chassis quarter; 25 to 1500 kg, a quarter of the lightest to the heaviest vehicles the car FMUs accept (far heavier designs put the static equilibrium beyond the suspension's travel, or at the linkage's dead point, and initialization fails naming that)">
+      <Real unit="kg" start="420.0" min="25.0" max="1500.0"/>
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="m2" valueReference="101" causality="parameter" variability="fixed"
-        description="Mass of body 2, upper arm">
-      <Real unit="kg" start="2.0" min="0.01" max="100.0"/>
+        description="Mass of body 2, upper arm; at least 0.1 kg, as the car FMUs' arms (a lighter arm adds a vibration mode far above anything the 1 ms step resolves)">
+      <Real unit="kg" start="2.0" min="0.1" max="100.0"/>
     </ScalarVariable>
     <!-- index 30 -->
     <ScalarVariable name="m3" valueReference="102" causality="parameter" variability="fixed"
-        description="Mass of body 3, knuckle and wheel">
-      <Real unit="kg" start="36.0" min="0.1" max="500.0"/>
+        description="Mass of body 3, knuckle and wheel; at least 1 kg, as the car FMUs' knuckles (no wheel is lighter)">
+      <Real unit="kg" start="36.0" min="1.0" max="500.0"/>
     </ScalarVariable>
     <!-- index 31 -->
     <ScalarVariable name="m4" valueReference="103" causality="parameter" variability="fixed"
-        description="Mass of body 4, lower arm">
-      <Real unit="kg" start="4.5" min="0.01" max="100.0"/>
+        description="Mass of body 4, lower arm; at least 0.1 kg, as the car FMUs' arms (a lighter arm adds a vibration mode far above anything the 1 ms step resolves)">
+      <Real unit="kg" start="4.5" min="0.1" max="100.0"/>
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable name="Ks" valueReference="104" causality="parameter" variability="fixed"
-        description="Spring stiffness">
-      <Real unit="N/m" start="72000.0" min="1.0" max="10000000.0"/>
+        description="Spring stiffness; 1 kN/m to 1 MN/m, the range of the car FMUs' springs (passenger-car springs are 10 to 200 kN/m; a softer spring cannot carry the chassis within the travel)">
+      <Real unit="N/m" start="72000.0" min="1000.0" max="1000000.0"/>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="Ns" valueReference="105" causality="parameter" variability="fixed"
-        description="Coefficient of the linear damper (damper_model 0)">
-      <Real unit="N.s/m" start="5800.0" min="0.0" max="1000000.0"/>
+        description="Coefficient of the linear damper (damper_model 0); at most 100 kN.s/m, the car FMUs' range (passenger-car dampers are 1 to 10 kN.s/m; beyond it the damper locks the suspension)">
+      <Real unit="N.s/m" start="5800.0" min="0.0" max="100000.0"/>
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="Kt" valueReference="106" causality="parameter" variability="fixed"
-        description="Tyre vertical stiffness; at least 10 kN/m (pneumatic tyres are 100 to 400 kN/m; a softer bilateral tyre would sink the car by metres into the road)">
-      <Real unit="N/m" start="250000.0" min="10000.0" max="100000000.0"/>
+        description="Tyre vertical stiffness; 10 kN/m to 2 MN/m, the car FMUs' range (pneumatic tyres are 100 to 400 kN/m; a softer bilateral tyre would sink the car by metres into the road; a stiffer one, with the light bodies the ranges allow, puts the static force balance below the equilibrium's rounding floor)">
+      <Real unit="N/m" start="250000.0" min="10000.0" max="2000000.0"/>
     </ScalarVariable>
     <!-- index 35 -->
     <ScalarVariable name="Nt" valueReference="107" causality="parameter" variability="fixed"
-        description="Tyre vertical damping">
-      <Real unit="N.s/m" start="150.0" min="0.0" max="1000000.0"/>
+        description="Tyre vertical damping; at most 10 kN.s/m, the car FMUs' range (tyres are 50 to 500 N.s/m)">
+      <Real unit="N.s/m" start="150.0" min="0.0" max="10000.0"/>
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="Ls0" valueReference="108" causality="parameter" variability="fixed"
