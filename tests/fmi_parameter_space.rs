@@ -2,23 +2,24 @@
 //! declared [min, max] of all its parameters (Real, Integer and Boolean) plus the 2^5 corners
 //! of its five most influential parameters, each run for the whole default experiment. Each
 //! run must end either with finite outputs on the nominal assembly branch or with
-//! fmi2Error/fmi2Discard and a logged reason naming one of the known causes, and no run may
-//! take more than ten times the default run of its model configuration.
+//! fmi2Error/fmi2Discard and a logged reason naming one of the known causes; the steps of no
+//! run may take more than ten times the default run of its model configuration, nor its
+//! initialization more than that or [`INITIALIZATION_CEILING`].
 //!
 //! The five most influential parameters come from a one-at-a-time screening (each parameter
 //! from its start value to each bound, the whole default experiment), run here for every FMU
 //! but the full cars, whose screening (about a hundred 12 s runs) is kept as data in
 //! [`SCREENED`]; `PARAMETER_SCREEN=1` screens them again and fails if the list changed.
 //!
-//! Designs per FMU: 500 hypercube designs, [`CAR_DESIGNS_CI`] for the full cars (what fits the
-//! CI budget); `PARAMETER_ALL=1` runs 500 for them too, `PARAMETER_DESIGNS=n` sets n for every
+//! Designs per FMU: 500 hypercube designs, fewer in CI where they do not fit its budget
+//! ([`DESIGNS_CI`]); `PARAMETER_ALL=1` runs 500 for every FMU, `PARAMETER_DESIGNS=n` sets n for every
 //! FMU, `PARAMETER_ONLY=Model` sweeps one FMU, `PARAMETER_THREADS` the worker threads (default:
 //! every core). The summary table is printed (`-- --nocapture`) and kept in
 //! `docs/reliability.md`:
 //!
 //! ```sh
 //! cargo test --release --test fmi_parameter_space -- --nocapture                   # CI
-//! PARAMETER_ALL=1 cargo test --release --test fmi_parameter_space -- --nocapture   # 500 car designs
+//! PARAMETER_ALL=1 cargo test --release --test fmi_parameter_space -- --nocapture   # 500 everywhere
 //! ```
 
 mod common;
@@ -37,9 +38,15 @@ use suspension_fmu_host::Fmu;
 
 const CORNER_PARAMETERS: usize = 5;
 const DESIGNS: usize = 500;
-/// The full cars' hypercube designs in CI: about 0.9 s per 12 s run, two cars and two cores in
-/// the test's share of the CI budget (docs/reliability.md).
-const CAR_DESIGNS_CI: usize = 60;
+/// The hypercube designs in CI where 500 do not fit the test's share of the CI budget (about
+/// 5 min on 2 cores): the ISO road costs about 0.2 ms of computing per step with its 1000
+/// harmonics (2 s per 12 s run, 10 s with 5000), the full car about 1 s per 12 s run (10 s
+/// with the hydraulic dampers). `PARAMETER_ALL=1` runs 500 for these too (docs/reliability.md).
+const DESIGNS_CI: &[(&str, usize)] = &[
+    ("FourPosterRoad", 30),
+    ("CarPlant", 40),
+    ("SemiActiveCar", 40),
+];
 /// The steps of no design may take more than this many times the default run of its
 /// configuration (the model's switches at the design's values, every other parameter at its
 /// start value).
@@ -56,7 +63,17 @@ const REPEATS: usize = 3;
 /// The five most influential parameters of the full cars, from
 /// `PARAMETER_SCREEN=1 PARAMETER_ONLY=<model> cargo test --release --test fmi_parameter_space -- --nocapture`
 /// (the one-at-a-time screening over the default experiment), most influential first.
-const SCREENED: &[(&str, [&str; CORNER_PARAMETERS])] = &[];
+const SCREENED: &[(&str, [&str; CORNER_PARAMETERS])] =
+    &[("CarPlant", CAR_SPRINGS), ("SemiActiveCar", CAR_SPRINGS)];
+/// Both cars' screening (17 Dec 2026): the coil springs and the front tyre radius, which set
+/// the static equilibrium.
+const CAR_SPRINGS: [&str; CORNER_PARAMETERS] = [
+    "spring_stiffness_front",
+    "spring_free_length_front",
+    "tyre_free_radius_front",
+    "spring_stiffness_rear",
+    "spring_free_length_rear",
+];
 
 /// The largest |branch output| (suspension travel, coil-over rattle) of a static equilibrium on
 /// the nominal assembly branch [m]: the quarter car promises ±0.3 m (at +0.333 m its linkage
@@ -102,12 +119,20 @@ fn parallel_map<T: Sync, R: Send>(
     results.into_iter().map(|r| r.1).collect()
 }
 
-/// The fastest of [`REPEATS`] runs of a design, alone on the machine.
+/// The fastest of up to [`REPEATS`] runs of a design, alone on the machine (one run where it
+/// takes more than a second: the machine's noise is small against it, and its cost is not).
 fn timed(fmu: &Fmu, vars: &[ScalarVariable], design: &Design) -> Run {
-    (0..REPEATS)
-        .map(|_| run(fmu, vars, design))
-        .min_by(|a, b| a.time.total_cmp(&b.time))
-        .unwrap()
+    let mut fastest = run(fmu, vars, design);
+    for _ in 1..REPEATS {
+        if fastest.time > 1.0 {
+            break;
+        }
+        let again = run(fmu, vars, design);
+        if again.time < fastest.time {
+            fastest = again;
+        }
+    }
+    fastest
 }
 
 /// The normalised distance of final outputs, for the screening.
@@ -212,13 +237,14 @@ fn sweep(fmu: &Fmu, threads: usize) -> (String, Option<String>) {
         panic!("{model}: the start values do not run");
     };
     let chosen = most_influential(fmu, &vars, &nominal, threads);
-    let is_car = ["CarPlant", "SemiActiveCar"].contains(&model.as_str());
-    let n =
-        env("PARAMETER_DESIGNS").unwrap_or(if is_car && env::<u8>("PARAMETER_ALL") != Some(1) {
-            CAR_DESIGNS_CI
-        } else {
-            DESIGNS
-        });
+    let reduced = DESIGNS_CI
+        .iter()
+        .find(|(m, _)| *m == model)
+        .map(|&(_, n)| n);
+    let n = env("PARAMETER_DESIGNS").unwrap_or(match reduced {
+        Some(n) if env::<u8>("PARAMETER_ALL") != Some(1) => n,
+        _ => DESIGNS,
+    });
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15 ^ fmu.guid().len() as u64);
     let mut all = corners(&vars, &chosen);
     all.extend(latin_hypercube(&vars, n, &mut rng));

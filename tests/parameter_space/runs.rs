@@ -129,7 +129,6 @@ const CAUSES: &[(&str, &[&str])] = &[
         "road longer than the generator's limit",
         &["samples per wheel"],
     ),
-    ("no modal transform of the corners", &["corner", "geometry"]),
     (
         "step did not converge",
         &["step failed", "did not converge", "diverg", "newton"],
