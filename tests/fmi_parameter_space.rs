@@ -18,7 +18,7 @@
 //! `docs/reliability.md`:
 //!
 //! ```sh
-//! cargo test --release --test fmi_parameter_space -- --nocapture                   # CI
+//! cargo test --release --test fmi_parameter_space -- --nocapture                   # CI counts
 //! PARAMETER_ALL=1 cargo test --release --test fmi_parameter_space -- --nocapture   # 500 everywhere
 //! ```
 
@@ -39,10 +39,13 @@ use suspension_fmu_host::Fmu;
 const CORNER_PARAMETERS: usize = 5;
 const DESIGNS: usize = 500;
 /// The hypercube designs in CI where 500 do not fit the test's share of the CI budget (about
-/// 5 min on 2 cores): the ISO road costs about 0.2 ms of computing per step with its 1000
-/// harmonics (2 s per 12 s run, 10 s with 5000), the full car about 1 s per 12 s run (10 s
-/// with the hydraulic dampers). `PARAMETER_ALL=1` runs 500 for these too (docs/reliability.md).
+/// 5 min on 2 cores): a quarter-car design far from the nominal one spends up to a second of
+/// computing in its static-equilibrium continuation, the ISO road about 0.2 ms per step with
+/// its 1000 harmonics (2 s per 12 s run, 10 s with 5000), the full car about 1 s per 12 s run
+/// (10 s with the hydraulic dampers). `PARAMETER_ALL=1` runs 500 for these too
+/// (docs/reliability.md).
 const DESIGNS_CI: &[(&str, usize)] = &[
+    ("DoubleWishbone", 100),
     ("FourPosterRoad", 30),
     ("CarPlant", 40),
     ("SemiActiveCar", 40),
@@ -119,7 +122,7 @@ fn parallel_map<T: Sync, R: Send>(
     results.into_iter().map(|r| r.1).collect()
 }
 
-/// The fastest of up to [`REPEATS`] runs of a design, alone on the machine (one run where it
+/// The fastest of up to [`REPEATS`] runs of a design (one run where it
 /// takes more than a second: the machine's noise is small against it, and its cost is not).
 fn timed(fmu: &Fmu, vars: &[ScalarVariable], design: &Design) -> Run {
     let mut fastest = run(fmu, vars, design);
@@ -251,14 +254,15 @@ fn sweep(fmu: &Fmu, threads: usize) -> (String, Option<String>) {
     // The default run of each configuration the designs use (1 ms floor: the timing
     // resolution of a shared machine).
     let switches = switches(&vars);
-    let mut default_runs: Vec<(Design, f64)> = Vec::new();
+    let mut used: Vec<Design> = Vec::new();
     for design in &all {
         let c = configuration(&vars, &switches, design);
-        if !default_runs.iter().any(|(d, _)| *d == c) {
-            let time = timed(fmu, &vars, &c).time.max(1e-3);
-            default_runs.push((c, time));
+        if !used.contains(&c) {
+            used.push(c);
         }
     }
+    let times = parallel_map(&used, threads, |c| timed(fmu, &vars, c).time.max(1e-3));
+    let default_runs: Vec<(Design, f64)> = used.into_iter().zip(times).collect();
     let default_run = |design: &Design| {
         let c = configuration(&vars, &switches, design);
         default_runs.iter().find(|(d, _)| *d == c).unwrap().1
@@ -296,15 +300,16 @@ fn sweep(fmu: &Fmu, threads: usize) -> (String, Option<String>) {
         }
     }
     // The stepping relative to the default run, and the initialization: the three slowest
-    // designs of each again, alone (the fastest of their runs).
+    // designs of each again (the fastest of their runs).
     let stepping = |k: usize, r: &Run| (r.time - r.init_time) / default_run(&all[k]);
     let worst = |key: &dyn Fn(usize, &Run) -> f64| {
         let mut order: Vec<usize> = (0..all.len()).collect();
         order.sort_by(|&a, &b| key(b, &runs[b]).total_cmp(&key(a, &runs[a])));
+        order.truncate(3);
+        let again = parallel_map(&order, threads, |&k| timed(fmu, &vars, &all[k]));
         order
-            .iter()
-            .take(3)
-            .map(|&k| (k, timed(fmu, &vars, &all[k])))
+            .into_iter()
+            .zip(again)
             .max_by(|a, b| key(a.0, &a.1).total_cmp(&key(b.0, &b.1)))
             .unwrap()
     };
