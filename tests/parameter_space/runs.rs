@@ -131,7 +131,13 @@ const CAUSES: &[(&str, &[&str])] = &[
     ),
     (
         "step did not converge",
-        &["step failed", "did not converge", "diverg", "newton"],
+        &[
+            "step failed",
+            "did not converge",
+            "projection failed",
+            "diverg",
+            "newton",
+        ],
     ),
 ];
 
