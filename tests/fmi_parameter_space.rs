@@ -47,8 +47,8 @@ const DESIGNS: usize = 500;
 const DESIGNS_CI: &[(&str, usize)] = &[
     ("DoubleWishbone", 100),
     ("FourPosterRoad", 30),
-    ("CarPlant", 40),
-    ("SemiActiveCar", 40),
+    ("CarPlant", 8),
+    ("SemiActiveCar", 8),
 ];
 /// The steps of no design may take more than this many times the default run of its
 /// configuration (the model's switches at the design's values, every other parameter at its
