@@ -547,7 +547,7 @@
     </ScalarVariable>
     <!-- index 98 -->
     <ScalarVariable name="harmonics" valueReference="2004" causality="parameter" variability="fixed"
-        description="Road type 1: number of harmonics per track; at most 5000: each of the four posts sums every harmonic at every step, so the run time grows with their number (1000 take about 0.2 ms of computing per step), and 1000 already give the class PSD's RMS within 0.3 %">
+        description="Road type 1: number of harmonics per track; at most 5000: each of the four posts sums every harmonic at every step, so the run time grows with their number (1000 cost about as many instructions per step as the rest of the car, 0.5M), and 1000 already give the class PSD's RMS within 0.3 %">
       <Integer start="1000" min="1" max="5000"/>
     </ScalarVariable>
     <!-- index 99 -->
