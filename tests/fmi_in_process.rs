@@ -15,6 +15,17 @@ use suspension_fmu_host::callbacks::sfmu_host_logger;
 
 struct CountingAllocator;
 
+/// The tests of this file one at a time: the library's live-instance set is process-wide and
+/// its table lives exactly as long as some instance does, so an instance of a concurrent test
+/// would keep (and charge to this thread) the table a byte count here allocated.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 // Per thread: the FMU runs on the calling thread, and the test harness's own threads must not count.
 thread_local! {
     static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
@@ -134,6 +145,7 @@ impl Host {
 
 #[test]
 fn do_step_set_and_get_allocate_nothing() {
+    let _one_at_a_time = serial();
     for entry in REGISTRY {
         let host = Host::new(entry.info);
         let c = host.initialized();
@@ -190,6 +202,7 @@ fn do_step_set_and_get_allocate_nothing() {
 
 #[test]
 fn instantiate_free_cycles_return_every_byte_for_every_model() {
+    let _one_at_a_time = serial();
     for entry in REGISTRY {
         let host = Host::new(entry.info);
         // A Real input (an output where the model has none: FourPosterRoad) set to NaN: an error.
@@ -198,7 +211,8 @@ fn instantiate_free_cycles_return_every_byte_for_every_model() {
         let input = [*input
             .first()
             .expect("every model has a Real input or output")];
-        // Warm-up: lazily created process-wide tables (the live-instance set) stay.
+        // Warm-up: the first instance of a model creates what stays for the process; the
+        // live-instance set's table goes with the last instance (none of another test is alive).
         // SAFETY: each instance is freed exactly once.
         unsafe { ffi::fmi2FreeInstance(host.initialized()) };
         let before = live_bytes();
@@ -239,6 +253,7 @@ fn instantiate_free_cycles_return_every_byte_for_every_model() {
 
 #[test]
 fn stale_and_null_instances_are_rejected_without_dereferencing() {
+    let _one_at_a_time = serial();
     let host = Host::new(REGISTRY[0].info);
     let c = host.initialized();
     // SAFETY: freeing once; afterwards c is stale and must only be compared, never dereferenced.
