@@ -336,13 +336,10 @@ pub fn error_design(model: &str) -> Option<&'static [(&'static str, f64)]> {
         "SuspensionController" => &[("y_FL", 0.0), ("y_FR", 0.0), ("y_RL", 0.0), ("y_RR", 0.0)],
         // An hour of white noise at 10 µs: more samples than the road generates.
         "FourPosterRoad" => &[("run_length", 3600.0), ("noise_interval", 1e-5)],
-        // The softest springs of the declared range (1 kN/m) under the standard body: a front
-        // corner carries about 4.5 kN, a static deflection of metres, far beyond any travel the
-        // linkage has: no static equilibrium.
-        "CarPlant" | "SemiActiveCar" => &[
-            ("spring_stiffness_front", 1000.0),
-            ("spring_stiffness_rear", 1000.0),
-        ],
+        // The embedded road of an hour at 10 us: more samples than its generator makes (refused
+        // at once; the softest springs, 1 kN/m, also fail, but only after 0.3 s of Newton
+        // iterations, which fmi_memory's 1200 cycles per model cannot afford).
+        "CarPlant" | "SemiActiveCar" => &[("run_length", 3600.0), ("noise_interval", 1e-5)],
         _ => return None,
     })
 }
