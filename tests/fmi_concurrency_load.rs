@@ -10,27 +10,13 @@
 
 mod common;
 
+use common::rng::Rng;
 use common::*;
 use std::time::{Duration, Instant};
 use suspension_fmu::model_description::ScalarVariable;
 use suspension_fmu_host::{Fmu, FmuState, Instance};
 
 const THREADS: usize = 16;
-
-/// xorshift64*: the same calls from the same seed, alone or under load.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 /// One instance of a model and what the caller keeps of it.
 struct Driven {

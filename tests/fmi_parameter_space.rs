@@ -29,6 +29,7 @@ mod designs;
 mod runs;
 
 use common::open_all;
+use common::rng::Rng;
 use designs::*;
 use runs::{Outcome, Run, cause, run};
 use std::collections::BTreeMap;

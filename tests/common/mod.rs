@@ -3,6 +3,7 @@
 #![allow(dead_code)] // each test file uses a different part
 
 pub mod calling_sequence;
+pub mod rng;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

@@ -4,6 +4,8 @@
 use suspension_fmu::model_description::{Causality, ScalarVariable, VariableType};
 use suspension_fmu_host::Fmu;
 
+use crate::common::rng::Rng;
+
 /// One design: a value for every parameter, as fmi2SetReal/Integer/Boolean take them.
 pub type Design = Vec<f64>;
 
@@ -37,21 +39,6 @@ pub fn at(v: &ScalarVariable, u: f64) -> f64 {
                 (lo + u * (hi - lo)).clamp(lo, hi)
             }
         }
-    }
-}
-
-/// A deterministic generator (xorshift64*), enough for a Latin hypercube.
-pub struct Rng(pub u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
     }
 }
 
