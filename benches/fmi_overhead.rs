@@ -7,13 +7,14 @@
 //!
 //! The overhead per doStep is `do_step_c_abi_dlopen - model_step_rust`.
 //! Run: `cargo bench --bench fmi_overhead`.
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::Criterion;
 use std::hint::black_box;
 use suspension_fmu::fmi::Model;
 use suspension_fmu::fmi::logger::Logger;
 use suspension_fmu::fmi::model::InstantiationContext;
 use suspension_fmu::models::cvsa_damper::{CvsaDamper, vars};
-use suspension_fmu_host::Fmu;
+use suspension_fmu_host::api::Api;
+use suspension_fmu_host::{Fmu, Instance};
 
 fn packed_cvsa_damper() -> (std::path::PathBuf, Fmu) {
     let library = suspension_fmu_host::pack::library_next_to_executable().expect("the cdylib");
@@ -25,6 +26,76 @@ fn packed_cvsa_damper() -> (std::path::PathBuf, Fmu) {
         .expect("CvsaDamper.fmu");
     let fmu = Fmu::open(&path).expect("open the FMU");
     (dir, fmu)
+}
+
+fn initialised(fmu: &Fmu) -> Instance {
+    let instance = fmu.instantiate("bench", false).expect("instantiate");
+    assert!(instance.setup_experiment(None, 0.0, None).is_ok());
+    assert!(instance.enter_initialization_mode().is_ok());
+    assert!(instance.exit_initialization_mode().is_ok());
+    instance
+}
+
+/// fmi2SetReal and fmi2GetReal of 8 values each on one initialised CvsaDamper instance.
+struct EightReals<'a> {
+    api: &'a Api,
+    raw: *mut std::ffi::c_void,
+    set_vrs: Vec<u32>,
+    get_vrs: Vec<u32>,
+    values: [f64; 8],
+    out: [f64; 8],
+}
+
+impl<'a> EightReals<'a> {
+    fn new(fmu: &'a Fmu, instance: &Instance) -> Self {
+        let names_set = [
+            "rattle_extension",
+            "rattle_velocity",
+            "current",
+            "force_request",
+            "knee_force_soft",
+            "knee_force_hard",
+            "slope_soft",
+            "slope_hard",
+        ];
+        let names_get = [
+            "force",
+            "current_for_request",
+            "power_dissipated",
+            "current_applied",
+            "rattle_extension",
+            "rattle_velocity",
+            "current",
+            "force_request",
+        ];
+        EightReals {
+            api: fmu.api(),
+            raw: instance.raw(),
+            set_vrs: names_set.iter().map(|n| fmu.vr(n).unwrap()).collect(),
+            get_vrs: names_get.iter().map(|n| fmu.vr(n).unwrap()).collect(),
+            values: [0.01, 0.3, 1.0, 500.0, 400.0, 3000.0, 800.0, 3000.0],
+            out: [0.0; 8],
+        }
+    }
+
+    fn set(&self) -> u32 {
+        // SAFETY: a live component of this library; arrays of the length given.
+        unsafe {
+            (self.api.set_real)(
+                self.raw,
+                self.set_vrs.as_ptr(),
+                8,
+                black_box(self.values.as_ptr()),
+            )
+        }
+    }
+
+    /// fmi2GetReal of the first `n` (at most 8) output references.
+    fn get(&mut self, n: usize) -> f64 {
+        // SAFETY: a live component of this library; arrays of at least the length given.
+        unsafe { (self.api.get_real)(self.raw, self.get_vrs.as_ptr(), n, self.out.as_mut_ptr()) };
+        black_box(self.out[0])
+    }
 }
 
 fn bench(c: &mut Criterion) {
@@ -44,10 +115,7 @@ fn bench(c: &mut Criterion) {
     });
 
     let (dir, fmu) = packed_cvsa_damper();
-    let instance = fmu.instantiate("bench", false).expect("instantiate");
-    assert!(instance.setup_experiment(None, 0.0, None).is_ok());
-    assert!(instance.enter_initialization_mode().is_ok());
-    assert!(instance.exit_initialization_mode().is_ok());
+    let instance = initialised(&fmu);
     let mut t = 0.0;
     group.bench_function("do_step_c_abi_dlopen", |b| {
         b.iter(|| {
@@ -57,51 +125,60 @@ fn bench(c: &mut Criterion) {
         })
     });
 
-    let names_set = [
-        "rattle_extension",
-        "rattle_velocity",
-        "current",
-        "force_request",
-        "knee_force_soft",
-        "knee_force_hard",
-        "slope_soft",
-        "slope_hard",
-    ];
-    let names_get = [
-        "force",
-        "current_for_request",
-        "power_dissipated",
-        "current_applied",
-        "rattle_extension",
-        "rattle_velocity",
-        "current",
-        "force_request",
-    ];
-    let set_vrs: Vec<u32> = names_set.iter().map(|n| fmu.vr(n).unwrap()).collect();
-    let get_vrs: Vec<u32> = names_get.iter().map(|n| fmu.vr(n).unwrap()).collect();
-    let values = [0.01, 0.3, 1.0, 500.0, 400.0, 3000.0, 800.0, 3000.0];
-    let mut out = [0.0f64; 8];
-    let api = fmu.api();
-    let raw = instance.raw();
-    // SAFETY (both): a live component of this library; arrays of the lengths given.
-    let set = || unsafe { (api.set_real)(raw, set_vrs.as_ptr(), 8, black_box(values.as_ptr())) };
-    let get = |out: &mut [f64; 8]| {
-        unsafe { (api.get_real)(raw, get_vrs.as_ptr(), 8, out.as_mut_ptr()) };
-        black_box(out[0])
-    };
+    let mut calls = EightReals::new(&fmu, &instance);
     group.bench_function("set_get_8_reals_c_abi_dlopen", |b| {
         b.iter(|| {
-            set();
-            get(&mut out)
+            calls.set();
+            calls.get(8)
         })
     });
-    group.bench_function("set_8_reals_c_abi_dlopen", |b| b.iter(set));
-    group.bench_function("get_8_reals_c_abi_dlopen", |b| b.iter(|| get(&mut out)));
+    group.bench_function("set_8_reals_c_abi_dlopen", |b| b.iter(|| calls.set()));
+    group.bench_function("get_8_reals_c_abi_dlopen", |b| b.iter(|| calls.get(8)));
     group.finish();
+    drop(calls);
     drop(instance);
     drop(fmu);
     let _ = std::fs::remove_dir_all(dir);
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+/// The counting mode (`FMI_CALLS=<kind>:<n>`, see the module's documentation).
+fn count_calls(spec: &str) {
+    let (kind, n) = spec.split_once(':').expect("FMI_CALLS=<kind>:<n>");
+    let n: usize = n.parse().expect("FMI_CALLS: a call count");
+    let (dir, fmu) = packed_cvsa_damper();
+    let instance = initialised(&fmu);
+    let mut calls = EightReals::new(&fmu, &instance);
+    calls.get(8); // the outputs clean before a "get" run
+    for _ in 0..n {
+        match kind {
+            "set" => {
+                calls.set();
+            }
+            "get" => {
+                calls.get(8);
+            }
+            "get0" => {
+                calls.get(0);
+            }
+            "setget" => {
+                calls.set();
+                calls.get(8);
+            }
+            _ => panic!("FMI_CALLS kinds: set, get, get0, setget"),
+        }
+    }
+    drop(calls);
+    drop(instance);
+    drop(fmu);
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+fn main() {
+    if let Ok(spec) = std::env::var("FMI_CALLS") {
+        count_calls(&spec);
+        return;
+    }
+    let mut criterion = Criterion::default().configure_from_args();
+    bench(&mut criterion);
+    criterion.final_summary();
+}
