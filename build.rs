@@ -21,6 +21,7 @@ fn main() {
     let out_dir = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     println!("cargo:rerun-if-changed=modelDescription");
     println!("cargo:rerun-if-changed=src/model_description.rs");
+    println!("cargo:rerun-if-changed=src/model_description/parser.rs");
     println!("cargo:rerun-if-changed=src/fmi/ffi.rs");
     println!("cargo:rerun-if-changed=src/exports.rs");
 
