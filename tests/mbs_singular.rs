@@ -87,6 +87,19 @@ fn run(max_step: f64, reference: &[f64], interval: f64) -> Run {
 
 #[test]
 fn four_bar_chain_through_singular_positions_converges_to_the_exact_motion() {
+    converges(&[2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4]);
+}
+
+/// The same to 0.0625 ms (10 s of CPU: outside CI; `cargo test --release --test mbs_singular --
+/// --ignored`).
+#[test]
+#[ignore]
+fn four_bar_chain_through_singular_positions_converges_to_the_exact_motion_at_small_steps() {
+    converges(&[2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4, 6.25e-5]);
+}
+
+/// Runs every step of `steps` (each half the one before) over 10 s and asserts the error's fall.
+fn converges(steps: &[f64]) {
     let (interval, t_end) = (0.01, 10.0);
     let reference = four_bar::crank_angle(
         LOOPS,
@@ -96,7 +109,7 @@ fn four_bar_chain_through_singular_positions_converges_to_the_exact_motion() {
         1000,
     );
     let mut previous: Option<Run> = None;
-    for max_step in [2e-3, 1e-3, 5e-4, 2.5e-4] {
+    for &max_step in steps {
         let r = run(max_step, &reference, interval);
         println!(
             "h = {max_step:.3e}: angle error {:.3e} rad, coupler position error {:.3e} m, energy error {:.3e} J, {} crossings",
@@ -108,9 +121,12 @@ fn four_bar_chain_through_singular_positions_converges_to_the_exact_motion() {
         // gained; here 2 ms leaves 5e-6 rad and each halving less.
         assert!(r.angle_error < 1e-5, "angle error {:e}", r.angle_error);
         assert!(r.energy_error < 2e-5, "energy error {:e} J", r.energy_error);
+        // Each halving takes at least a third off: the error of the engine before the position
+        // projection's stopping rule near singular positions stopped falling below 0.25 ms
+        // (1.4e-7 rad at 0.25 ms, 1.9e-7 at 0.125 ms).
         if let Some(p) = &previous {
             assert!(
-                r.angle_error < p.angle_error && r.position_error < p.position_error,
+                r.angle_error < p.angle_error / 1.5 && r.position_error < p.position_error / 1.5,
                 "the error must fall with the step: {:e} rad at h = {max_step:e} after {:e}",
                 r.angle_error,
                 p.angle_error

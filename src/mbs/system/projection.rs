@@ -57,10 +57,20 @@ impl System {
     pub(crate) fn project_with_stored_factorization(&mut self) -> Result<(), MbsError> {
         let tol = self.settings.projection_tolerance;
         let mut iterations = 0;
+        // Near a singular position |Φ| ≤ tol is not enough: Φ grows only like s x + x² with the
+        // distance x along the near-null direction (s the vanishing singular value), so it
+        // leaves the state up to tol / s or √tol off the manifold, and that offset, not the
+        // step, set the error's floor through the crossings. There the Newton iteration also
+        // goes on until its last correction moved the bodies by at most tol (metres and
+        // radians), or until the iterations run out with |Φ| ≤ tol.
+        let mut moved = f64::INFINITY;
         loop {
             self.evaluate_rows();
             let residual = self.position_residual();
-            if residual <= tol {
+            let settled = moved <= tol
+                || iterations == self.settings.max_projection_iterations
+                || !self.near_singular();
+            if residual <= tol && settled {
                 break;
             }
             if iterations == self.settings.max_projection_iterations || !residual.is_finite() {
@@ -79,6 +89,14 @@ impl System {
                 self.ws.rhs[r] = row.phi;
             }
             self.correct(SchurStart::Cold, |s, d| Self::displace(s, -d[0], -d[1]));
+            // `correct` leaves the correction M⁻¹ Φ_qᵀ S⁻¹ Φ it applied in `ws.delta`.
+            moved = self
+                .ws
+                .delta
+                .iter()
+                .map(|d| d[0].norm_squared() + d[1].norm_squared())
+                .sum::<f64>()
+                .sqrt();
         }
         let residual_pos = self.position_residual();
         // Velocity corrections with unrefined solves, each checked by the velocity residual the
