@@ -380,75 +380,132 @@ impl BlockCholesky {
 
     /// Solves S x = b in place (`x` holds b on entry); the unknowns of dropped pivots are zero.
     pub fn solve(&mut self, x: &mut [f64]) {
-        let p = &*self.pattern;
-        let v = &self.values;
+        let factor = Factor {
+            p: &self.pattern,
+            v: &self.values,
+            perm: &self.perm,
+            kept: &self.kept,
+            inv_diag: &self.inv_diag,
+        };
         let y = &mut self.work;
         y.copy_from_slice(x);
         // Forward: L z = P b, z stored in pivot order in y's block slots.
-        for k in 0..p.size.len() {
-            let (m, s0, d0, kept) = block(p, &self.kept, k);
-            let mut z = [0.0; MAX_BLOCK];
-            for c in 0..kept {
-                let mut t = y[s0 + self.perm[k][c] as usize];
-                for q in 0..c {
-                    t -= v[d0 + c * m + q] * z[q];
-                }
-                z[c] = t * self.inv_diag[k][c];
+        for k in 0..factor.p.size.len() {
+            match factor.p.size[k] {
+                1 => factor.forward::<1>(k, y),
+                2 => factor.forward::<2>(k, y),
+                3 => factor.forward::<3>(k, y),
+                4 => factor.forward::<4>(k, y),
+                5 => factor.forward::<5>(k, y),
+                6 => factor.forward::<6>(k, y),
+                _ => {}
             }
-            // The columns of dropped pivots are zero in L: whole rows of m serve.
-            let entries = p.col_ptr[k]..p.col_ptr[k + 1];
-            for (&i, &o) in p.col_rows[entries.clone()]
-                .iter()
-                .zip(&p.entry_offset[entries])
-            {
-                let (si, mi) = (p.start[i], p.size[i]);
-                for (yr, row) in y[si..si + mi]
-                    .iter_mut()
-                    .zip(v[o..o + mi * m].chunks_exact(m))
-                {
-                    *yr -= row.iter().zip(&z).map(|(l, z)| l * z).sum::<f64>();
-                }
-            }
-            y[s0..s0 + m].fill(0.0);
-            y[s0..s0 + kept].copy_from_slice(&z[..kept]);
         }
         // Backward: Lᵀ (P x) = z; x in original row order.
-        for k in (0..p.size.len()).rev() {
-            let (m, s0, d0, kept) = block(p, &self.kept, k);
-            let mut z = [0.0; MAX_BLOCK];
-            z[..kept].copy_from_slice(&y[s0..s0 + kept]);
-            let entries = p.col_ptr[k]..p.col_ptr[k + 1];
-            for (&i, &o) in p.col_rows[entries.clone()]
-                .iter()
-                .zip(&p.entry_offset[entries])
-            {
-                let (si, mi) = (p.start[i], p.size[i]);
-                for (&xr, row) in x[si..si + mi].iter().zip(v[o..o + mi * m].chunks_exact(m)) {
-                    for (zq, l) in z.iter_mut().zip(row) {
-                        *zq -= l * xr;
-                    }
-                }
-            }
-            for c in (0..kept).rev() {
-                let mut t = z[c];
-                for q in c + 1..kept {
-                    t -= v[d0 + q * m + c] * z[q];
-                }
-                z[c] = t * self.inv_diag[k][c];
-            }
-            for r in 0..m {
-                x[s0 + r] = 0.0;
-            }
-            for c in 0..kept {
-                x[s0 + self.perm[k][c] as usize] = z[c];
+        for k in (0..factor.p.size.len()).rev() {
+            match factor.p.size[k] {
+                1 => factor.backward::<1>(k, y, x),
+                2 => factor.backward::<2>(k, y, x),
+                3 => factor.backward::<3>(k, y, x),
+                4 => factor.backward::<4>(k, y, x),
+                5 => factor.backward::<5>(k, y, x),
+                6 => factor.backward::<6>(k, y, x),
+                _ => {}
             }
         }
     }
 }
 
-/// Size, first row, diagonal offset and kept pivots of block k.
-fn block(p: &BlockPattern, kept: &[u8], k: usize) -> (usize, usize, usize, usize) {
-    (p.size[k], p.start[k], p.diag_offset[k], kept[k] as usize)
+/// The parts of a [`BlockCholesky`] a solve reads. Its kernels take the block size as a
+/// constant, so that the products with the blocks of L are unrolled with z in registers.
+struct Factor<'a> {
+    p: &'a BlockPattern,
+    v: &'a [f64],
+    perm: &'a [[u8; MAX_BLOCK]],
+    kept: &'a [u8],
+    inv_diag: &'a [[f64; MAX_BLOCK]],
+}
+
+impl Factor<'_> {
+    /// The entries (block row, offset of L_ik) of column k of L.
+    #[inline]
+    fn column(&self, k: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let entries = self.p.col_ptr[k]..self.p.col_ptr[k + 1];
+        self.p.col_rows[entries.clone()]
+            .iter()
+            .copied()
+            .zip(self.p.entry_offset[entries].iter().copied())
+    }
+
+    /// Block k (of size M) of the forward substitution.
+    fn forward<const M: usize>(&self, k: usize, y: &mut [f64]) {
+        let (s0, d0, kept) = (
+            self.p.start[k],
+            self.p.diag_offset[k],
+            self.kept[k] as usize,
+        );
+        let diag = &self.v[d0..d0 + M * M];
+        let (perm, inv) = (&self.perm[k], &self.inv_diag[k]);
+        let mut z = [0.0; M];
+        for c in 0..kept {
+            let mut t = y[s0 + perm[c] as usize];
+            for q in 0..c {
+                t -= diag[c * M + q] * z[q];
+            }
+            z[c] = t * inv[c];
+        }
+        // The columns of dropped pivots are zero in L, and so are their z.
+        for (i, o) in self.column(k) {
+            let (si, mi) = (self.p.start[i], self.p.size[i]);
+            for (yr, row) in y[si..si + mi]
+                .iter_mut()
+                .zip(self.v[o..o + mi * M].chunks_exact(M))
+            {
+                let mut t = 0.0;
+                for (l, z) in row.iter().zip(&z) {
+                    t += l * z;
+                }
+                *yr -= t;
+            }
+        }
+        y[s0..s0 + M].copy_from_slice(&z);
+    }
+
+    /// Block k (of size M) of the backward substitution: `y` holds z, `x` the solution's later
+    /// blocks.
+    fn backward<const M: usize>(&self, k: usize, y: &[f64], x: &mut [f64]) {
+        let (s0, d0, kept) = (
+            self.p.start[k],
+            self.p.diag_offset[k],
+            self.kept[k] as usize,
+        );
+        let diag = &self.v[d0..d0 + M * M];
+        let (perm, inv) = (&self.perm[k], &self.inv_diag[k]);
+        let mut z = [0.0; M];
+        z.copy_from_slice(&y[s0..s0 + M]);
+        for (i, o) in self.column(k) {
+            let (si, mi) = (self.p.start[i], self.p.size[i]);
+            for (&xr, row) in x[si..si + mi]
+                .iter()
+                .zip(self.v[o..o + mi * M].chunks_exact(M))
+            {
+                for (zq, l) in z.iter_mut().zip(row) {
+                    *zq -= l * xr;
+                }
+            }
+        }
+        for c in (0..kept).rev() {
+            let mut t = z[c];
+            for q in c + 1..kept {
+                t -= diag[q * M + c] * z[q];
+            }
+            z[c] = t * inv[c];
+        }
+        x[s0..s0 + M].fill(0.0);
+        for c in 0..kept {
+            x[s0 + perm[c] as usize] = z[c];
+        }
+    }
 }
 
 /// Swaps rows/columns c and b (c < b) of the symmetric m × m block at `d0` (lower triangle).
