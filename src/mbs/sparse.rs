@@ -353,27 +353,14 @@ impl BlockCholesky {
                     }
                 }
             }
-            // Schur updates of the later blocks: A_ij −= L_ik L_jkᵀ for the entries i ≥ j.
-            let entries = p.col_ptr[k]..p.col_ptr[k + 1];
-            let mut t = p.update_ptr[k];
-            for a in entries.clone() {
-                let (i, oi) = (p.col_rows[a], p.entry_offset[a]);
-                for b in entries.start..=a {
-                    let (j, oj) = (p.col_rows[b], p.entry_offset[b]);
-                    let target = p.update_target[t];
-                    t += 1;
-                    let (mi, mj) = (p.size[i], p.size[j]);
-                    for r in 0..mi {
-                        let cols = if i == j { r + 1 } else { mj };
-                        for s in 0..cols {
-                            let mut x = 0.0;
-                            for q in 0..kept {
-                                x += v[oi + r * m + q] * v[oj + s * m + q];
-                            }
-                            v[target + r * mj + s] -= x;
-                        }
-                    }
-                }
+            match m {
+                1 => schur_update::<1>(&p, v, k),
+                2 => schur_update::<2>(&p, v, k),
+                3 => schur_update::<3>(&p, v, k),
+                4 => schur_update::<4>(&p, v, k),
+                5 => schur_update::<5>(&p, v, k),
+                6 => schur_update::<6>(&p, v, k),
+                _ => {}
             }
         }
     }
@@ -504,6 +491,33 @@ impl Factor<'_> {
         x[s0..s0 + M].fill(0.0);
         for c in 0..kept {
             x[s0 + perm[c] as usize] = z[c];
+        }
+    }
+}
+
+/// Schur updates of the blocks after block k (of size M): A_ij −= L_ik L_jkᵀ for the entries
+/// i ≥ j of column k of L (whose columns of dropped pivots are zero), with the rows of L_ik
+/// unrolled.
+fn schur_update<const M: usize>(p: &BlockPattern, v: &mut [f64], k: usize) {
+    let entries = p.col_ptr[k]..p.col_ptr[k + 1];
+    let mut t = p.update_ptr[k];
+    for a in entries.clone() {
+        let (i, oi) = (p.col_rows[a], p.entry_offset[a]);
+        for b in entries.start..=a {
+            let (j, oj) = (p.col_rows[b], p.entry_offset[b]);
+            let target = p.update_target[t];
+            t += 1;
+            let mj = p.size[j];
+            for r in 0..p.size[i] {
+                let mut li = [0.0; M];
+                li.copy_from_slice(&v[oi + r * M..oi + (r + 1) * M]);
+                let cols = if i == j { r + 1 } else { mj };
+                for s in 0..cols {
+                    let lj = &v[oj + s * M..oj + (s + 1) * M];
+                    let x: f64 = li.iter().zip(lj).fold(0.0, |x, (l, m)| x + l * m);
+                    v[target + r * mj + s] -= x;
+                }
+            }
         }
     }
 }
