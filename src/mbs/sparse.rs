@@ -424,15 +424,27 @@ impl Factor<'_> {
             .zip(self.p.entry_offset[entries].iter().copied())
     }
 
+    /// Block k (of size M): its first row, diagonal block of L, kept pivots, pivot order and the
+    /// inverses of its kept pivots.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn block<const M: usize>(
+        &self,
+        k: usize,
+    ) -> (usize, &[f64], usize, &[u8; MAX_BLOCK], &[f64; MAX_BLOCK]) {
+        let d0 = self.p.diag_offset[k];
+        (
+            self.p.start[k],
+            &self.v[d0..d0 + M * M],
+            self.kept[k] as usize,
+            &self.perm[k],
+            &self.inv_diag[k],
+        )
+    }
+
     /// Block k (of size M) of the forward substitution.
     fn forward<const M: usize>(&self, k: usize, y: &mut [f64]) {
-        let (s0, d0, kept) = (
-            self.p.start[k],
-            self.p.diag_offset[k],
-            self.kept[k] as usize,
-        );
-        let diag = &self.v[d0..d0 + M * M];
-        let (perm, inv) = (&self.perm[k], &self.inv_diag[k]);
+        let (s0, diag, kept, perm, inv) = self.block::<M>(k);
         let mut z = [0.0; M];
         for c in 0..kept {
             let mut t = y[s0 + perm[c] as usize];
@@ -461,13 +473,7 @@ impl Factor<'_> {
     /// Block k (of size M) of the backward substitution: `y` holds z, `x` the solution's later
     /// blocks.
     fn backward<const M: usize>(&self, k: usize, y: &[f64], x: &mut [f64]) {
-        let (s0, d0, kept) = (
-            self.p.start[k],
-            self.p.diag_offset[k],
-            self.kept[k] as usize,
-        );
-        let diag = &self.v[d0..d0 + M * M];
-        let (perm, inv) = (&self.perm[k], &self.inv_diag[k]);
+        let (s0, diag, kept, perm, inv) = self.block::<M>(k);
         let mut z = [0.0; M];
         z.copy_from_slice(&y[s0..s0 + M]);
         for (i, o) in self.column(k) {
