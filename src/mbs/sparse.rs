@@ -353,102 +353,179 @@ impl BlockCholesky {
                     }
                 }
             }
-            // Schur updates of the later blocks: A_ij −= L_ik L_jkᵀ for the entries i ≥ j.
-            let entries = p.col_ptr[k]..p.col_ptr[k + 1];
-            let mut t = p.update_ptr[k];
-            for a in entries.clone() {
-                let (i, oi) = (p.col_rows[a], p.entry_offset[a]);
-                for b in entries.start..=a {
-                    let (j, oj) = (p.col_rows[b], p.entry_offset[b]);
-                    let target = p.update_target[t];
-                    t += 1;
-                    let (mi, mj) = (p.size[i], p.size[j]);
-                    for r in 0..mi {
-                        let cols = if i == j { r + 1 } else { mj };
-                        for s in 0..cols {
-                            let mut x = 0.0;
-                            for q in 0..kept {
-                                x += v[oi + r * m + q] * v[oj + s * m + q];
-                            }
-                            v[target + r * mj + s] -= x;
-                        }
-                    }
-                }
+            match m {
+                1 => schur_update::<1>(&p, v, k),
+                2 => schur_update::<2>(&p, v, k),
+                3 => schur_update::<3>(&p, v, k),
+                4 => schur_update::<4>(&p, v, k),
+                5 => schur_update::<5>(&p, v, k),
+                6 => schur_update::<6>(&p, v, k),
+                _ => {}
             }
         }
     }
 
     /// Solves S x = b in place (`x` holds b on entry); the unknowns of dropped pivots are zero.
     pub fn solve(&mut self, x: &mut [f64]) {
-        let p = &*self.pattern;
-        let v = &self.values;
+        let factor = Factor {
+            p: &self.pattern,
+            v: &self.values,
+            perm: &self.perm,
+            kept: &self.kept,
+            inv_diag: &self.inv_diag,
+        };
         let y = &mut self.work;
         y.copy_from_slice(x);
         // Forward: L z = P b, z stored in pivot order in y's block slots.
-        for k in 0..p.size.len() {
-            let (m, s0, d0, kept) = block(p, &self.kept, k);
-            let mut z = [0.0; MAX_BLOCK];
-            for c in 0..kept {
-                let mut t = y[s0 + self.perm[k][c] as usize];
-                for q in 0..c {
-                    t -= v[d0 + c * m + q] * z[q];
-                }
-                z[c] = t * self.inv_diag[k][c];
+        for k in 0..factor.p.size.len() {
+            match factor.p.size[k] {
+                1 => factor.forward::<1>(k, y),
+                2 => factor.forward::<2>(k, y),
+                3 => factor.forward::<3>(k, y),
+                4 => factor.forward::<4>(k, y),
+                5 => factor.forward::<5>(k, y),
+                6 => factor.forward::<6>(k, y),
+                _ => {}
             }
-            // The columns of dropped pivots are zero in L: whole rows of m serve.
-            let entries = p.col_ptr[k]..p.col_ptr[k + 1];
-            for (&i, &o) in p.col_rows[entries.clone()]
-                .iter()
-                .zip(&p.entry_offset[entries])
-            {
-                let (si, mi) = (p.start[i], p.size[i]);
-                for (yr, row) in y[si..si + mi]
-                    .iter_mut()
-                    .zip(v[o..o + mi * m].chunks_exact(m))
-                {
-                    *yr -= row.iter().zip(&z).map(|(l, z)| l * z).sum::<f64>();
-                }
-            }
-            y[s0..s0 + m].fill(0.0);
-            y[s0..s0 + kept].copy_from_slice(&z[..kept]);
         }
         // Backward: Lᵀ (P x) = z; x in original row order.
-        for k in (0..p.size.len()).rev() {
-            let (m, s0, d0, kept) = block(p, &self.kept, k);
-            let mut z = [0.0; MAX_BLOCK];
-            z[..kept].copy_from_slice(&y[s0..s0 + kept]);
-            let entries = p.col_ptr[k]..p.col_ptr[k + 1];
-            for (&i, &o) in p.col_rows[entries.clone()]
-                .iter()
-                .zip(&p.entry_offset[entries])
-            {
-                let (si, mi) = (p.start[i], p.size[i]);
-                for (&xr, row) in x[si..si + mi].iter().zip(v[o..o + mi * m].chunks_exact(m)) {
-                    for (zq, l) in z.iter_mut().zip(row) {
-                        *zq -= l * xr;
-                    }
-                }
-            }
-            for c in (0..kept).rev() {
-                let mut t = z[c];
-                for q in c + 1..kept {
-                    t -= v[d0 + q * m + c] * z[q];
-                }
-                z[c] = t * self.inv_diag[k][c];
-            }
-            for r in 0..m {
-                x[s0 + r] = 0.0;
-            }
-            for c in 0..kept {
-                x[s0 + self.perm[k][c] as usize] = z[c];
+        for k in (0..factor.p.size.len()).rev() {
+            match factor.p.size[k] {
+                1 => factor.backward::<1>(k, y, x),
+                2 => factor.backward::<2>(k, y, x),
+                3 => factor.backward::<3>(k, y, x),
+                4 => factor.backward::<4>(k, y, x),
+                5 => factor.backward::<5>(k, y, x),
+                6 => factor.backward::<6>(k, y, x),
+                _ => {}
             }
         }
     }
 }
 
-/// Size, first row, diagonal offset and kept pivots of block k.
-fn block(p: &BlockPattern, kept: &[u8], k: usize) -> (usize, usize, usize, usize) {
-    (p.size[k], p.start[k], p.diag_offset[k], kept[k] as usize)
+/// The parts of a [`BlockCholesky`] a solve reads. Its kernels take the block size as a
+/// constant, so that the products with the blocks of L are unrolled with z in registers.
+struct Factor<'a> {
+    p: &'a BlockPattern,
+    v: &'a [f64],
+    perm: &'a [[u8; MAX_BLOCK]],
+    kept: &'a [u8],
+    inv_diag: &'a [[f64; MAX_BLOCK]],
+}
+
+impl Factor<'_> {
+    /// The entries (block row, offset of L_ik) of column k of L.
+    #[inline]
+    fn column(&self, k: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let entries = self.p.col_ptr[k]..self.p.col_ptr[k + 1];
+        self.p.col_rows[entries.clone()]
+            .iter()
+            .copied()
+            .zip(self.p.entry_offset[entries].iter().copied())
+    }
+
+    /// Block k (of size M): its first row, diagonal block of L, kept pivots, pivot order and the
+    /// inverses of its kept pivots.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn block<const M: usize>(
+        &self,
+        k: usize,
+    ) -> (usize, &[f64], usize, &[u8; MAX_BLOCK], &[f64; MAX_BLOCK]) {
+        let d0 = self.p.diag_offset[k];
+        (
+            self.p.start[k],
+            &self.v[d0..d0 + M * M],
+            self.kept[k] as usize,
+            &self.perm[k],
+            &self.inv_diag[k],
+        )
+    }
+
+    /// Block k (of size M) of the forward substitution.
+    fn forward<const M: usize>(&self, k: usize, y: &mut [f64]) {
+        let (s0, diag, kept, perm, inv) = self.block::<M>(k);
+        let mut z = [0.0; M];
+        for c in 0..kept {
+            let mut t = y[s0 + perm[c] as usize];
+            for q in 0..c {
+                t -= diag[c * M + q] * z[q];
+            }
+            z[c] = t * inv[c];
+        }
+        // The columns of dropped pivots are zero in L, and so are their z.
+        for (i, o) in self.column(k) {
+            let (si, mi) = (self.p.start[i], self.p.size[i]);
+            for (yr, row) in y[si..si + mi]
+                .iter_mut()
+                .zip(self.v[o..o + mi * M].chunks_exact(M))
+            {
+                let mut t = 0.0;
+                for (l, z) in row.iter().zip(&z) {
+                    t += l * z;
+                }
+                *yr -= t;
+            }
+        }
+        y[s0..s0 + M].copy_from_slice(&z);
+    }
+
+    /// Block k (of size M) of the backward substitution: `y` holds z, `x` the solution's later
+    /// blocks.
+    fn backward<const M: usize>(&self, k: usize, y: &[f64], x: &mut [f64]) {
+        let (s0, diag, kept, perm, inv) = self.block::<M>(k);
+        let mut z = [0.0; M];
+        z.copy_from_slice(&y[s0..s0 + M]);
+        for (i, o) in self.column(k) {
+            let (si, mi) = (self.p.start[i], self.p.size[i]);
+            for (&xr, row) in x[si..si + mi]
+                .iter()
+                .zip(self.v[o..o + mi * M].chunks_exact(M))
+            {
+                for (zq, l) in z.iter_mut().zip(row) {
+                    *zq -= l * xr;
+                }
+            }
+        }
+        for c in (0..kept).rev() {
+            let mut t = z[c];
+            for q in c + 1..kept {
+                t -= diag[q * M + c] * z[q];
+            }
+            z[c] = t * inv[c];
+        }
+        x[s0..s0 + M].fill(0.0);
+        for c in 0..kept {
+            x[s0 + perm[c] as usize] = z[c];
+        }
+    }
+}
+
+/// Schur updates of the blocks after block k (of size M): A_ij −= L_ik L_jkᵀ for the entries
+/// i ≥ j of column k of L (whose columns of dropped pivots are zero), with the rows of L_ik
+/// unrolled.
+fn schur_update<const M: usize>(p: &BlockPattern, v: &mut [f64], k: usize) {
+    let entries = p.col_ptr[k]..p.col_ptr[k + 1];
+    let mut t = p.update_ptr[k];
+    for a in entries.clone() {
+        let (i, oi) = (p.col_rows[a], p.entry_offset[a]);
+        for b in entries.start..=a {
+            let (j, oj) = (p.col_rows[b], p.entry_offset[b]);
+            let target = p.update_target[t];
+            t += 1;
+            let mj = p.size[j];
+            for r in 0..p.size[i] {
+                let mut li = [0.0; M];
+                li.copy_from_slice(&v[oi + r * M..oi + (r + 1) * M]);
+                let cols = if i == j { r + 1 } else { mj };
+                for s in 0..cols {
+                    let lj = &v[oj + s * M..oj + (s + 1) * M];
+                    let x: f64 = li.iter().zip(lj).fold(0.0, |x, (l, m)| x + l * m);
+                    v[target + r * mj + s] -= x;
+                }
+            }
+        }
+    }
 }
 
 /// Swaps rows/columns c and b (c < b) of the symmetric m × m block at `d0` (lower triangle).
