@@ -9,7 +9,7 @@
 use crate::mbs::body::{BodyStates, Marker};
 use crate::mbs::force::relative_angle;
 use crate::mbs::signal::{Inputs, Signal};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 /// Joint types. Rotation axes are the markers' z axes; marker frames coincide in the design position.
 #[derive(Debug, Clone)]
@@ -82,7 +82,7 @@ pub struct Row {
 }
 
 /// Kinematics of a marker pair used by the primitives.
-struct Pair {
+struct Pair<'a> {
     /// Arms (CoM to point) and points, global.
     s1: Vector3<f64>,
     s2: Vector3<f64>,
@@ -92,12 +92,16 @@ struct Pair {
     w2: Vector3<f64>,
     /// Centripetal acceleration difference ω2×(ω2×s2) − ω1×(ω1×s1).
     centripetal: Vector3<f64>,
-    axes1: nalgebra::Matrix3<f64>,
-    axes2: nalgebra::Matrix3<f64>,
+    /// Rotations and markers, for the marker axes: formed one column at a time where a
+    /// primitive needs one (the spherical rows need none).
+    rotation1: &'a Matrix3<f64>,
+    rotation2: &'a Matrix3<f64>,
+    m1: &'a Marker,
+    m2: &'a Marker,
 }
 
-impl Pair {
-    fn new(states: &BodyStates, m1: &Marker, m2: &Marker) -> Self {
+impl<'a> Pair<'a> {
+    fn new(states: &'a BodyStates, m1: &'a Marker, m2: &'a Marker) -> Self {
         let (b1, b2) = (states.get(m1.body), states.get(m2.body));
         let s1 = b1.rotation() * m1.point;
         let s2 = b2.rotation() * m2.point;
@@ -110,15 +114,17 @@ impl Pair {
             w1,
             w2,
             centripetal: w2.cross(&w2.cross(&s2)) - w1.cross(&w1.cross(&s1)),
-            axes1: b1.rotation() * m1.frame,
-            axes2: b2.rotation() * m2.frame,
+            rotation1: b1.rotation(),
+            rotation2: b2.rotation(),
+            m1,
+            m2,
         }
     }
     fn axis1(&self, k: usize) -> Vector3<f64> {
-        self.axes1.column(k).into()
+        self.rotation1 * self.m1.frame.column(k)
     }
     fn axis2(&self, k: usize) -> Vector3<f64> {
-        self.axes2.column(k).into()
+        self.rotation2 * self.m2.frame.column(k)
     }
 
     /// u · d = 0 with u fixed in the global frame.
@@ -171,9 +177,23 @@ impl Pair {
             gamma: -(self.d_dot.norm_squared() + self.d.dot(&self.centripetal)) / length,
         }
     }
+    /// The three rows d_k = 0 along the global axes e_k: [`Self::along_global`] with the
+    /// products by the unit vectors written out (e_k × s picks two components of s).
     fn spherical(&self, rows: &mut [Row]) {
+        let cross = |k: usize, s: &Vector3<f64>| match k {
+            0 => Vector3::new(0.0, -s.z, s.y),
+            1 => Vector3::new(s.z, 0.0, -s.x),
+            _ => Vector3::new(-s.y, s.x, 0.0),
+        };
         for (k, row) in rows.iter_mut().enumerate().take(3) {
-            *row = self.along_global(Vector3::ith(k, 1.0));
+            let u = Vector3::ith(k, 1.0);
+            *row = Row {
+                phi: self.d[k],
+                jac1: [-u, cross(k, &self.s1)],
+                jac2: [u, -cross(k, &self.s2)],
+                nu: 0.0,
+                gamma: -self.centripetal[k],
+            };
         }
     }
 }
