@@ -96,22 +96,17 @@ impl System {
         for i in 0..self.bodies.len() {
             let s = self.state.bodies.body(i);
             let w = s.angular_velocity();
+            // The angular momentum A J' Aᵀ ω as three matrix-vector products.
             let a = s.rotation();
-            let inertia = a * self.bodies[i].inertia * a.transpose();
+            let momentum = a * (self.bodies[i].inertia * a.tr_mul(&w));
             let h = [
                 self.ws.forces.force(i),
-                self.ws.forces.torque(i) - w.cross(&(inertia * w)),
+                self.ws.forces.torque(i) - w.cross(&momentum),
             ];
             self.ws.acc[i] = self.apply_inv_mass(i, &h);
         }
-        for (j, range) in self.joint_rows.iter().enumerate() {
-            let (b1, b2) = self.row_bodies(j);
-            for r in range.clone() {
-                self.ws.rhs[r] =
-                    self.jacobian_times(r, b1, b2, &self.ws.acc) - self.ws.rows[r].gamma;
-            }
-        }
-        let rhs = std::mem::take(&mut self.ws.rhs);
+        let mut rhs = std::mem::take(&mut self.ws.rhs);
+        self.jacobian_times(&self.ws.acc, |r, v| rhs[r] = v - self.ws.rows[r].gamma);
         let mut lambda = std::mem::take(&mut self.ws.lambda);
         if refactorize && !exact {
             lambda.copy_from_slice(&self.state.memory.lambda);

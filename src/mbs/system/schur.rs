@@ -344,18 +344,23 @@ impl System {
         false
     }
 
-    /// `out` = M⁻¹ Φ_qᵀ x per body, from the current rows and inverse inertias.
+    /// `out` = M⁻¹ Φ_qᵀ x per body, from the current rows and inverse inertias. Each joint's
+    /// rows are summed first (its two bodies' sums stay in registers), then added to its bodies.
     pub(crate) fn inverse_mass_jacobian_transpose(&self, x: &[f64], out: &mut [[Vector3<f64>; 2]]) {
         out.fill([Vector3::zeros(); 2]);
         for (j, range) in self.joint_rows.iter().enumerate() {
             let (b1, b2) = self.row_bodies(j);
-            for r in range.clone() {
-                let row = &self.ws.rows[r];
-                for (b, jac) in [(b1, &row.jac1), (b2, &row.jac2)] {
-                    if let Some(b) = b {
-                        out[b][0] += x[r] * jac[0];
-                        out[b][1] += x[r] * jac[1];
-                    }
+            let mut sums = [[Vector3::zeros(); 2]; 2];
+            for (row, &xr) in self.ws.rows[range.clone()].iter().zip(&x[range.clone()]) {
+                for (sum, jac) in sums.iter_mut().zip([&row.jac1, &row.jac2]) {
+                    sum[0] += xr * jac[0];
+                    sum[1] += xr * jac[1];
+                }
+            }
+            for (b, sum) in [b1, b2].into_iter().zip(&sums) {
+                if let Some(b) = b {
+                    out[b][0] += sum[0];
+                    out[b][1] += sum[1];
                 }
             }
         }
@@ -391,13 +396,10 @@ impl System {
         for sweep in 0..=self.settings.max_refinements {
             self.inverse_mass_jacobian_transpose(x, &mut per_body);
             let mut sum = 0.0;
-            for (j, range) in self.joint_rows.iter().enumerate() {
-                let (b1, b2) = self.row_bodies(j);
-                for r in range.clone() {
-                    residual[r] = b[r] - self.jacobian_times(r, b1, b2, &per_body);
-                    sum += residual[r] * residual[r];
-                }
-            }
+            self.jacobian_times(&per_body, |r, v| {
+                residual[r] = b[r] - v;
+                sum += residual[r] * residual[r];
+            });
             if sum.sqrt() <= target {
                 converged = true;
                 break;
@@ -419,16 +421,17 @@ impl System {
         converged
     }
 
-    /// Φ_q applied to per-body generalized vectors.
+    /// Φ_q applied to per-body generalized vectors: `each(r, (Φ_q v)_r)` for every row r, joint
+    /// by joint (each joint's two body vectors loaded once; the ground's is zero).
     #[inline]
-    pub(crate) fn jacobian_times(
-        &self,
-        r: usize,
-        b1: Option<usize>,
-        b2: Option<usize>,
-        v: &[[Vector3<f64>; 2]],
-    ) -> f64 {
-        let row = &self.ws.rows[r];
-        b1.map_or(0.0, |b| dot6(&row.jac1, &v[b])) + b2.map_or(0.0, |b| dot6(&row.jac2, &v[b]))
+    pub(crate) fn jacobian_times(&self, v: &[[Vector3<f64>; 2]], mut each: impl FnMut(usize, f64)) {
+        let zero = [Vector3::zeros(); 2];
+        for (j, range) in self.joint_rows.iter().enumerate() {
+            let (b1, b2) = self.row_bodies(j);
+            let (v1, v2) = (b1.map_or(&zero, |b| &v[b]), b2.map_or(&zero, |b| &v[b]));
+            for (r, row) in range.clone().zip(&self.ws.rows[range.clone()]) {
+                each(r, dot6(&row.jac1, v1) + dot6(&row.jac2, v2));
+            }
+        }
     }
 }
