@@ -243,7 +243,7 @@ impl PivotedCholesky {
 /// Dot product of two equally long slices made of whole chunks of 8, with eight independent
 /// accumulators: one running sum would be bound by the latency of the floating-point add. The
 /// fixed-size chunks let the compiler keep the accumulators in vector registers without shuffles.
-pub(crate) fn dot8(a: &[f64], b: &[f64]) -> f64 {
+fn dot8(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0; 8];
     for (x, y) in a.as_chunks::<8>().0.iter().zip(b.as_chunks::<8>().0) {
         for k in 0..8 {

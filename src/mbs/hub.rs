@@ -21,7 +21,7 @@
 //! diagonal (the engine passes its singular-position threshold), the factorisation falls back to
 //! a dense rank-revealing factorisation of the whole S = D + U M₀⁻¹ Uᵀ for as long as that lasts:
 //! near singular positions the solve is the one of a mechanism without a hub.
-use crate::mbs::dense::{PivotedCholesky, dot8};
+use crate::mbs::dense::PivotedCholesky;
 use crate::mbs::joint::Row;
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use std::ops::Range;
@@ -168,7 +168,7 @@ pub struct HubFactor {
     values: Vec<f64>,
     blocks: Vec<PivotedCholesky>,
     /// The inverses D_c⁻¹ (row-major, in the component's row order, rows padded with zeros to
-    /// a multiple of 8), one after the other.
+    /// a multiple of 4), one after the other.
     inverses: Vec<f64>,
     /// Per scalar row of S: its Jacobian with respect to the hub (U), and W = D⁻¹ U.
     coupling: Vec<Vector6<f64>>,
@@ -400,7 +400,7 @@ impl HubFactor {
             let inverse = &self.inverses[at..at + n * st];
             at += n * st;
             for (row, &r) in inverse.chunks_exact(st).zip(rows) {
-                x[r] = dot8(row, b);
+                x[r] = dot4(row, b);
             }
         }
         let z = self.capacitance * Vector6::from(t);
@@ -415,10 +415,21 @@ impl HubFactor {
     }
 }
 
-/// Row length of a block's stored inverse: n rounded up to a multiple of 8 (whole chunks of
-/// [`dot8`]: a remainder loop costs more instructions than the padding's zeros).
+/// Row length of a block's stored inverse: n rounded up to a multiple of 4.
 fn padded(n: usize) -> usize {
-    n.div_ceil(8) * 8
+    n.div_ceil(4) * 4
+}
+
+/// Dot product of two slices of whole chunks of 4 with four independent accumulators (one
+/// running sum would be bound by the latency of the floating-point add).
+fn dot4(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    for (x, y) in a.as_chunks::<4>().0.iter().zip(b.as_chunks::<4>().0) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    (acc[0] + acc[2]) + (acc[1] + acc[3])
 }
 
 #[cfg(test)]
