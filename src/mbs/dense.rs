@@ -257,6 +257,40 @@ fn dot8(a: &[f64], b: &[f64]) -> f64 {
 mod tests {
     use super::*;
 
+    /// A = B Bᵀ + I/10 of a 17 × 17 B of deterministic numbers: the solve of A x = e_j gives
+    /// column j of A⁻¹, so A times it must give e_j (checked against A itself, not the code).
+    #[test]
+    fn inverse_of_a_regular_matrix_times_the_matrix_is_the_identity() {
+        const N: usize = 17;
+        let mut s = 12345u64;
+        let mut next = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        };
+        let b: Vec<f64> = (0..N * N).map(|_| next()).collect();
+        let mut chol = PivotedCholesky::new(N, 1e-12);
+        let mut a = vec![0.0; N * N];
+        for i in 0..N {
+            for j in 0..N {
+                let v: f64 = (0..N).map(|k| b[i * N + k] * b[j * N + k]).sum();
+                a[i * N + j] = v + if i == j { 0.1 } else { 0.0 };
+            }
+        }
+        chol.matrix_mut().copy_from_slice(&a);
+        chol.factorize();
+        assert_eq!(chol.rank(), N);
+        for j in 0..N {
+            let mut x = [0.0; N];
+            x[j] = 1.0;
+            chol.solve(&mut x);
+            for i in 0..N {
+                let ax: f64 = (0..N).map(|k| a[i * N + k] * x[k]).sum();
+                let expected = if i == j { 1.0 } else { 0.0 };
+                assert!((ax - expected).abs() < 1e-9, "({i}, {j}): {ax}");
+            }
+        }
+    }
+
     #[test]
     fn solves_rank_deficient_consistent_system() {
         // A = B Bᵀ with B = [[1,0],[0,1],[1,1]] has rank 2.
