@@ -264,7 +264,9 @@ mod tests {
         const N: usize = 17;
         let mut s = 12345u64;
         let mut next = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
         };
         let b: Vec<f64> = (0..N * N).map(|_| next()).collect();
