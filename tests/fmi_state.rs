@@ -299,7 +299,7 @@ fn forged_states_with_impossible_calling_sequence_states_are_refused() {
 /// A well-framed CvsaDamper state whose parameter knee_velocity is 0 (its range is
 /// [0.001, 10]; fmi2SetReal refuses 0): fmi2DeSerializeFMUstate must refuse it too, or the
 /// restored instance computes tanh(v / 0) and outputs NaN.
-/// Payload layout (src/fmi/component.rs Clock::write, then CvsaDamper::write_state): 35 bytes
+/// Payload layout (src/fmi/component/states.rs Clock::write, then CvsaDamper::write_state): 35 bytes
 /// of clock, a u64 count, then 21 f64 fields of which knee_velocity is the fifth.
 #[test]
 fn forged_states_with_out_of_range_parameters_are_refused() {
