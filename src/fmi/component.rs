@@ -300,3 +300,211 @@ impl Component {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::StatusKind;
+    use crate::abi;
+    use crate::fmi::test_model::{self as t, instance, stepping};
+    use crate::fmi::{FmiState, Status};
+
+    fn real(c: &mut super::Component, vr: u32) -> f64 {
+        let mut out = [f64::NAN];
+        c.get_real(&[vr], &mut out).unwrap();
+        out[0]
+    }
+
+    #[test]
+    fn status_kinds_are_the_standards_codes() {
+        // fmi2StatusKind of FMI 2.0, 4.2.3: fmi2DoStepStatus = 0 .. fmi2Terminated = 3.
+        let kinds = [
+            (abi::fmi2DoStepStatus, StatusKind::DoStepStatus),
+            (abi::fmi2PendingStatus, StatusKind::PendingStatus),
+            (abi::fmi2LastSuccessfulTime, StatusKind::LastSuccessfulTime),
+            (abi::fmi2Terminated, StatusKind::Terminated),
+        ];
+        for (code, kind) in kinds {
+            assert_eq!(StatusKind::from_c(code), Some(kind));
+        }
+        assert_eq!(StatusKind::from_c(4), None);
+    }
+
+    #[test]
+    fn an_instance_reports_its_model_state_and_time() {
+        let c = instance();
+        assert_eq!(c.info().guid, "{point-mass}");
+        assert_eq!(c.state(), FmiState::Instantiated);
+        assert_eq!(c.time(), 0.0);
+        assert_eq!(stepping(2.5).time(), 2.5);
+        let mut c = instance();
+        assert!(
+            c.logger_mut()
+                .set_debug_logging(true, &["logBogus"])
+                .is_err()
+        );
+        assert!(!c.logger().is_enabled(Status::Ok, "logEvents"));
+    }
+
+    #[test]
+    fn the_error_state_never_lifts_a_fatal_one() {
+        let mut c = stepping(0.0);
+        c.enter_error_state();
+        assert_eq!(c.state(), FmiState::Error);
+        c.clock.state = FmiState::Fatal;
+        c.enter_error_state();
+        assert_eq!(c.state(), FmiState::Fatal);
+    }
+
+    #[test]
+    fn setup_experiment_refuses_what_the_standard_cannot_mean() {
+        let mut c = instance();
+        for start in [f64::NAN, f64::INFINITY] {
+            assert!(c.setup_experiment(None, start, None).is_err(), "{start}");
+        }
+        // A tolerance must be a positive number (0 is none).
+        for tol in [0.0, -1e-6, f64::NAN, f64::INFINITY] {
+            assert!(c.setup_experiment(Some(tol), 0.0, None).is_err(), "{tol}");
+        }
+        // stopTime finite and not before startTime; equal is an empty experiment.
+        for stop in [0.9, f64::INFINITY, f64::NAN] {
+            assert!(c.setup_experiment(None, 1.0, Some(stop)).is_err(), "{stop}");
+        }
+        assert_eq!(c.time(), 0.0, "a refused call changes nothing");
+        assert_eq!(c.setup_experiment(Some(1e-6), 1.0, Some(1.0)), Ok(()));
+        assert_eq!(c.time(), 1.0);
+        assert_eq!(c.real_status(StatusKind::LastSuccessfulTime), Ok(1.0));
+        assert_eq!(c.clock.stop_time, Some(1.0));
+    }
+
+    #[test]
+    fn initialization_computes_the_outputs_or_fails_into_the_error_state() {
+        let mut c = instance();
+        c.enter_initialization_mode().unwrap();
+        assert_eq!(c.state(), FmiState::InitializationMode);
+        c.exit_initialization_mode().unwrap();
+        assert_eq!(c.state(), FmiState::StepComplete);
+        // y = gain u + k x + n + len(label) = 1 * 0 + 2 * 0.25 + 3 + 1.
+        assert_eq!(real(&mut c, t::Y), 4.5);
+
+        let mut c = instance();
+        c.enter_initialization_mode().unwrap();
+        c.set_real(&[t::K], &[9.5]).unwrap();
+        let e = c.exit_initialization_mode().unwrap_err();
+        assert_eq!(e.status, Status::Error);
+        assert!(e.message.contains("k = 9.5 is stiffer than 9"), "{e:?}");
+        assert_eq!(c.state(), FmiState::Error);
+    }
+
+    #[test]
+    fn terminate_and_reset_follow_the_state_table() {
+        let mut c = stepping(3.0);
+        c.set_real(&[t::U, t::GAIN], &[2.0, -1.0]).unwrap();
+        c.do_step(3.0, 0.5).unwrap();
+        c.terminate().unwrap();
+        assert_eq!(c.state(), FmiState::Terminated);
+        c.reset().unwrap();
+        // As right after fmi2Instantiate: state, time, every start value.
+        assert_eq!(c.state(), FmiState::Instantiated);
+        assert_eq!(c.time(), 0.0);
+        assert_eq!(c.clock, super::Clock::AFTER_INSTANTIATION);
+        c.enter_initialization_mode().unwrap();
+        for (vr, start) in [(t::U, 0.0), (t::GAIN, 1.0), (t::X0, 0.25), (t::K, 2.0)] {
+            assert_eq!(real(&mut c, vr), start, "{vr}");
+        }
+    }
+
+    #[test]
+    fn a_step_advances_the_model_and_the_clock() {
+        let mut c = stepping(1000.0);
+        c.set_real(&[t::U], &[2.0]).unwrap();
+        c.do_step(1000.0, 0.5).unwrap();
+        assert_eq!(c.time(), 1000.5);
+        assert_eq!(c.real_status(StatusKind::LastSuccessfulTime), Ok(1000.5));
+        // x = 0.25 + 2 * 0.5; y = 1 * 2 + 2 * 1.25 + 3 + 1.
+        assert_eq!(real(&mut c, t::Z), 1.25);
+        assert_eq!(real(&mut c, t::Y), 8.5);
+        assert_eq!(c.state(), FmiState::StepComplete);
+    }
+
+    #[test]
+    fn a_step_must_be_positive_and_start_at_the_instances_time() {
+        let mut c = stepping(1000.0);
+        for h in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(c.do_step(1000.0, h).is_err(), "{h}");
+        }
+        for t in [f64::NAN, 999.0, 1001.0] {
+            assert!(c.do_step(t, 1.0).is_err(), "{t}");
+        }
+        // Within 1e-9 max(1, |t|) = 1e-6 s of the instance's time is the same point.
+        c.do_step(1000.0 + 5e-7, 1.0).unwrap();
+        assert_eq!(c.time(), 1001.0);
+        assert!(c.do_step(1001.0 + 2e-6, 1.0).is_err());
+        // At t = 0 the tolerance is 1e-9 exactly, inclusive.
+        let mut c = stepping(0.0);
+        c.do_step(1e-9, 0.5).unwrap();
+        assert_eq!(c.time(), 0.5);
+    }
+
+    #[test]
+    fn the_last_step_lands_on_stop_time() {
+        let mut c = instance();
+        c.setup_experiment(None, 0.0, Some(0.5)).unwrap();
+        c.enter_initialization_mode().unwrap();
+        c.exit_initialization_mode().unwrap();
+        // Past stopTime by more than the tolerance (1e-9 s here): refused.
+        assert!(c.do_step(0.0, 0.5 + 2e-9).is_err());
+        // By exactly the tolerance: taken, and the time is stopTime itself.
+        c.do_step(0.0, 0.5 + 1e-9).unwrap();
+        assert_eq!(c.time(), 0.5);
+    }
+
+    #[test]
+    fn the_model_refuses_steps_it_cannot_take_by_their_length() {
+        // The model sees the step's length (150 s), not its end (1150 s).
+        let mut c = stepping(1000.0);
+        let e = c.do_step(1000.0, 150.0).unwrap_err();
+        assert!(e.message.contains("a step of 150 s"), "{e:?}");
+        assert_eq!((c.time(), c.state()), (1000.0, FmiState::StepComplete));
+    }
+
+    #[test]
+    fn a_discarded_step_keeps_the_time_reached_and_a_failed_one_is_an_error() {
+        let mut c = stepping(10.0);
+        c.set_real(&[t::U], &[60.0]).unwrap();
+        let e = c.do_step(10.0, 1.0).unwrap_err();
+        assert_eq!(e.status, Status::Discard);
+        assert_eq!(c.state(), FmiState::StepFailed);
+        assert_eq!(c.time(), 10.5);
+        assert_eq!(c.real_status(StatusKind::LastSuccessfulTime), Ok(10.5));
+        // Half the step: x = 0.25 + 60 * 0.5.
+        assert_eq!(real(&mut c, t::Z), 30.25);
+
+        let mut c = stepping(10.0);
+        c.set_real(&[t::U], &[-60.0]).unwrap();
+        let e = c.do_step(10.0, 1.0).unwrap_err();
+        assert_eq!(e.status, Status::Error);
+        assert_eq!(c.state(), FmiState::Error);
+        assert_eq!(c.time(), 10.0);
+    }
+
+    #[test]
+    fn only_the_standards_status_kinds_of_each_type_are_answered() {
+        let c = stepping(4.0);
+        assert_eq!(c.real_status(StatusKind::LastSuccessfulTime), Ok(4.0));
+        assert_eq!(c.boolean_status(StatusKind::Terminated), Ok(false));
+        for kind in [
+            StatusKind::DoStepStatus,
+            StatusKind::PendingStatus,
+            StatusKind::Terminated,
+        ] {
+            assert_eq!(c.real_status(kind).unwrap_err().status, Status::Discard);
+        }
+        for kind in [
+            StatusKind::DoStepStatus,
+            StatusKind::PendingStatus,
+            StatusKind::LastSuccessfulTime,
+        ] {
+            assert_eq!(c.boolean_status(kind).unwrap_err().status, Status::Discard);
+        }
+    }
+}

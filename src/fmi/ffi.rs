@@ -38,6 +38,8 @@ use std::sync::{Mutex, MutexGuard};
 mod life_cycle;
 mod states;
 mod stepping;
+#[cfg(test)]
+mod tests;
 mod values;
 
 pub use life_cycle::*;

@@ -127,15 +127,18 @@ fn to_c_string(text: &str) -> CString {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use std::ffi::c_char;
 
     unsafe extern "C" {
-        /// A variadic C function of the logger's type (libc's `printf`, so that it links). The
-        /// tests below never call it: they ask only whether a message would be delivered.
+        /// libc's `printf`, declared with the logger's type so that it links as a logger
+        /// callback. The tests below never call it: they ask only whether a message would be
+        /// delivered. The FFI tests (`super::super::ffi`) do, with an empty string as the
+        /// component environment, which printf takes for its format: it prints nothing and
+        /// ignores the other arguments, as C allows.
         #[link_name = "printf"]
-        fn never_called(
+        pub(crate) fn printf_logger(
             environment: *mut c_void,
             instance_name: *const c_char,
             status: c_int,
@@ -148,7 +151,7 @@ mod tests {
     const CATEGORIES: &[&str] = &["logEvents", "logStatusWarning", "logStatusError", "logAll"];
 
     fn logger(logging_on: bool) -> Logger {
-        let callback = never_called as fmi2CallbackLogger;
+        let callback = printf_logger as fmi2CallbackLogger;
         Logger::new(
             Some(callback),
             std::ptr::null_mut(),

@@ -19,6 +19,8 @@ pub mod logger;
 pub mod model;
 pub mod serialize;
 pub mod state_machine;
+#[cfg(test)]
+pub(crate) mod test_model;
 pub mod uri;
 
 pub use component::Component;

@@ -98,3 +98,70 @@ impl Component {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::fmi::test_model::{self as t, instance, stepping};
+
+    #[test]
+    fn after_initialization_the_outputs_are_differentiated_by_the_inputs() {
+        // y = gain u + ...: dy = gain du; z = x does not depend on u (the model structure says
+        // so, and the fixture errs if it is asked).
+        let mut c = stepping(0.0);
+        c.set_real(&[t::GAIN], &[1.5]).unwrap();
+        let mut dv = [f64::NAN; 2];
+        c.directional_derivative(&[t::Y, t::Z], &[t::U], &[2.0], &mut dv)
+            .unwrap();
+        assert_eq!(dv, [3.0, 0.0]);
+        // Parameters cannot change after initialization: they are no knowns.
+        let e = c
+            .directional_derivative(&[t::Y], &[t::GAIN], &[1.0], &mut dv[..1])
+            .unwrap_err();
+        assert!(e.message.contains("known \"gain\""), "{e:?}");
+        // A local is no unknown of ModelStructure/Outputs.
+        let e = c
+            .directional_derivative(&[t::X0], &[t::U], &[1.0], &mut dv[..1])
+            .unwrap_err();
+        assert!(e.message.contains("ModelStructure/Outputs"), "{e:?}");
+        assert!(
+            c.directional_derivative(&[t::Y], &[t::U], &[f64::NAN], &mut dv[..1])
+                .is_err()
+        );
+        // A finite seed whose product overflows has no finite derivative.
+        c.set_real(&[t::GAIN], &[5.0]).unwrap();
+        assert!(
+            c.directional_derivative(&[t::Y], &[t::U], &[1e308], &mut dv[..1])
+                .is_err()
+        );
+    }
+
+    #[test]
+    fn in_initialization_mode_parameters_are_knowns_too() {
+        // Initial unknown y lists no dependencies, so every known counts:
+        // dy = x dk + u dgain + gain du = 0.25 + 2 + 1 for unit seeds, u = 2.
+        let mut c = instance();
+        c.enter_initialization_mode().unwrap();
+        c.set_real(&[t::U], &[2.0]).unwrap();
+        let mut dv = [f64::NAN; 2];
+        c.directional_derivative(
+            &[t::Y, t::Z],
+            &[t::K, t::GAIN, t::U],
+            &[1.0, 1.0, 1.0],
+            &mut dv,
+        )
+        .unwrap();
+        assert_eq!(dv, [3.25, 0.0]);
+        // x0 (a local, settable only before Initialization Mode) is no known.
+        assert!(
+            c.directional_derivative(&[t::Y], &[t::X0], &[1.0], &mut dv[..1])
+                .is_err()
+        );
+        let e = c
+            .directional_derivative(&[t::X0], &[t::U], &[1.0], &mut dv[..1])
+            .unwrap_err();
+        assert!(
+            e.message.contains("ModelStructure/InitialUnknowns"),
+            "{e:?}"
+        );
+    }
+}

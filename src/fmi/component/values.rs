@@ -213,3 +213,109 @@ impl Component {
         self.returned_strings = strings;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::fmi::test_model::{self as t, instance, stepping};
+    use crate::fmi::{Component, FmiState};
+
+    fn y(c: &mut Component) -> f64 {
+        let mut out = [f64::NAN];
+        c.get_real(&[t::Y], &mut out).unwrap();
+        out[0]
+    }
+
+    #[test]
+    fn set_real_checks_every_value_before_storing_any() {
+        let mut c = stepping(0.0);
+        // Unknown, not settable in StepComplete (an output; a fixed parameter), out of range.
+        let e = c.set_real(&[t::GAIN, 99], &[2.0, 0.0]).unwrap_err();
+        assert!(e.message.contains("unknown value reference 99"), "{e:?}");
+        let e = c.set_real(&[t::GAIN, t::Y], &[2.0, 0.0]).unwrap_err();
+        assert!(e.message.contains("\"y\""), "{e:?}");
+        assert!(c.set_real(&[t::K], &[3.0]).is_err());
+        for u in [100.5, -100.5, f64::NAN, f64::INFINITY] {
+            let e = c.set_real(&[t::GAIN, t::U], &[2.0, u]).unwrap_err();
+            assert!(e.message.contains("\"u\""), "{e:?}");
+        }
+        assert_eq!(y(&mut c), 4.5, "nothing of a refused call was stored");
+        // The bounds themselves are in range.
+        for u in [-100.0, 100.0] {
+            c.set_real(&[t::U], &[u]).unwrap();
+            assert_eq!(y(&mut c), u + 4.5);
+        }
+    }
+
+    #[test]
+    fn a_value_set_after_initialization_reaches_the_outputs() {
+        let mut c = stepping(0.0);
+        c.set_real(&[t::U, t::GAIN], &[2.0, 3.0]).unwrap();
+        assert_eq!(y(&mut c), 3.0 * 2.0 + 4.5);
+        c.set_boolean(&[0], &[1]).unwrap();
+        let mut out = [0.0];
+        let e = c.get_real(&[t::Y], &mut out).unwrap_err();
+        // A Real never leaves non-finite: the error names the variable, the state and why.
+        assert!(e.message.contains("\"y\""), "{e:?}");
+        assert!(e.message.contains(t::NO_Y), "{e:?}");
+        assert!(e.message.contains("StepComplete"), "{e:?}");
+        // Any nonzero int is true (C's truth), 0 false.
+        let mut flag = [7];
+        c.get_boolean(&[0], &mut flag).unwrap();
+        assert_eq!(flag, [1]);
+        c.set_boolean(&[0], &[0]).unwrap();
+        c.get_boolean(&[0], &mut flag).unwrap();
+        assert_eq!(flag, [0]);
+        assert_eq!(y(&mut c), 10.5);
+    }
+
+    #[test]
+    fn integer_and_string_values_set_in_initialization_mode_reach_the_outputs() {
+        let mut c = instance();
+        c.enter_initialization_mode().unwrap();
+        assert_eq!(y(&mut c), 4.5);
+        c.set_integer(&[0], &[7]).unwrap();
+        assert_eq!(y(&mut c), 8.5);
+        c.set_string(&[0], &["abc"]).unwrap();
+        assert_eq!(y(&mut c), 10.5);
+        let mut n = [0];
+        c.get_integer(&[0], &mut n).unwrap();
+        assert_eq!(n, [7]);
+        let mut got = Vec::new();
+        c.get_strings(&[0, 0], |i, s| got.push((i, s.to_string())))
+            .unwrap();
+        assert_eq!(got, [(0, "abc".to_string()), (1, "abc".to_string())]);
+        // Integers have a range too; unknown references are refused for every type.
+        for n in [0, 8] {
+            assert!(c.set_integer(&[0], &[n]).is_err(), "{n}");
+        }
+        assert!(c.set_integer(&[1], &[3]).is_err());
+        assert!(c.set_boolean(&[1], &[1]).is_err());
+        assert!(c.set_string(&[1], &["x"]).is_err());
+        assert!(c.get_integer(&[1], &mut n).is_err());
+        assert!(c.get_boolean(&[1], &mut n).is_err());
+        assert!(c.get_strings(&[1], |_, _| {}).is_err());
+        let mut r = [0.0];
+        assert!(c.get_real(&[99], &mut r).is_err());
+        // After initialization the fixed String cannot be set.
+        c.exit_initialization_mode().unwrap();
+        assert!(c.set_string(&[0], &["b"]).is_err());
+        // An empty call stores nothing and is fine.
+        assert_eq!(c.set_string(&[], &[]), Ok(()));
+    }
+
+    #[test]
+    fn outputs_are_not_calculated_before_initialization_mode() {
+        // In Instantiated the model is not yet initialised: a getter shows its value from
+        // fmi2Instantiate (the fixture's -1 for y), not a calculated one.
+        let mut c = instance();
+        assert_eq!(y(&mut c), -1.0);
+    }
+
+    #[test]
+    fn the_strings_handed_out_are_kept_until_the_next_call() {
+        let mut c = stepping(0.0);
+        c.keep_returned_strings(vec![c"a".into(), c"b".into()]);
+        assert_eq!(c.returned_strings.len(), 2);
+        assert_eq!(c.state(), FmiState::StepComplete);
+    }
+}
