@@ -507,4 +507,33 @@ mod tests {
             assert_eq!(c.boolean_status(kind).unwrap_err().status, Status::Discard);
         }
     }
+
+    #[test]
+    #[cfg(all(
+        target_os = "linux",
+        any(target_arch = "x86_64", target_arch = "aarch64")
+    ))]
+    fn life_cycle_events_are_logged_under_log_events() {
+        use crate::fmi::logger::{Logger, tests::capturing};
+        use crate::fmi::model::InstantiationContext;
+        let (callback, environment, log) = capturing();
+        let logger = Logger::new(
+            Some(callback),
+            environment,
+            "m",
+            true,
+            t::INFO.log_categories,
+        );
+        let context = InstantiationContext { resource_dir: None };
+        let mut c = super::Component::new::<t::PointMass>(logger, &context).unwrap();
+        c.setup_experiment(None, 1.0, Some(2.0)).unwrap();
+        let got = log.messages();
+        assert_eq!(got.len(), 1, "{got:?}");
+        let (status, _, category, message) = &got[0];
+        assert_eq!(
+            (*status, category.as_str()),
+            (abi::fmi2OK as i32, "logEvents")
+        );
+        assert_eq!(message, "fmi2SetupExperiment: start 1, stop Some(2.0)");
+    }
 }

@@ -148,6 +148,78 @@ pub(crate) mod tests {
         );
     }
 
+    /// The messages a [`capturing`] logger received: (status, instance, category, message).
+    #[cfg(all(
+        target_os = "linux",
+        any(target_arch = "x86_64", target_arch = "aarch64")
+    ))]
+    #[derive(Default)]
+    pub(crate) struct Captured(std::sync::Mutex<Vec<(c_int, String, String, String)>>);
+
+    #[cfg(all(
+        target_os = "linux",
+        any(target_arch = "x86_64", target_arch = "aarch64")
+    ))]
+    impl Captured {
+        pub(crate) fn messages(&self) -> Vec<(c_int, String, String, String)> {
+            self.0.lock().unwrap().clone()
+        }
+    }
+
+    /// A logger callback that records into the [`Captured`] its environment points to.
+    ///
+    /// Stable Rust cannot define a variadic function, so this one takes the one argument
+    /// [`Logger`] passes after the format ("%s", checked) as a sixth fixed parameter. Where
+    /// the C calling convention passes the first six integer arguments of a variadic call
+    /// as it passes those of a fixed one (x86-64 System V, AArch64 Linux: in the same
+    /// registers), the call is received exactly; the tests that use it are built only there.
+    #[cfg(all(
+        target_os = "linux",
+        any(target_arch = "x86_64", target_arch = "aarch64")
+    ))]
+    extern "C" fn record(
+        environment: *mut c_void,
+        instance_name: *const c_char,
+        status: c_int,
+        category: *const c_char,
+        format: *const c_char,
+        message: *const c_char,
+    ) {
+        let text = |p: *const c_char| {
+            // SAFETY: Logger::deliver passes NUL-terminated strings that outlive the call.
+            unsafe { std::ffi::CStr::from_ptr(p) }
+                .to_string_lossy()
+                .into_owned()
+        };
+        assert_eq!(text(format), "%s");
+        // SAFETY: the tests pass a `&'static Captured` as the environment.
+        let log = unsafe { &*(environment as *const Captured) };
+        log.0
+            .lock()
+            .unwrap()
+            .push((status, text(instance_name), text(category), text(message)));
+    }
+
+    /// A logger callback and its environment, recording into a new [`Captured`].
+    #[cfg(all(
+        target_os = "linux",
+        any(target_arch = "x86_64", target_arch = "aarch64")
+    ))]
+    pub(crate) fn capturing() -> (fmi2CallbackLogger, *mut c_void, &'static Captured) {
+        let log: &'static Captured = Box::leak(Box::default());
+        type Fixed = extern "C" fn(
+            *mut c_void,
+            *const c_char,
+            c_int,
+            *const c_char,
+            *const c_char,
+            *const c_char,
+        );
+        // SAFETY: same ABI for these six arguments on the targets above (see `record`).
+        let callback = unsafe { std::mem::transmute::<Fixed, fmi2CallbackLogger>(record) };
+        (callback, log as *const Captured as *mut c_void, log)
+    }
+
     const CATEGORIES: &[&str] = &["logEvents", "logStatusWarning", "logStatusError", "logAll"];
 
     fn logger(logging_on: bool) -> Logger {
@@ -196,5 +268,35 @@ pub(crate) mod tests {
         // Logging off: none below Error.
         assert_eq!(l.set_debug_logging(false, &[]), Ok(()));
         assert!(!l.is_enabled(Status::Warning, "logStatusWarning"));
+    }
+
+    #[test]
+    #[cfg(all(
+        target_os = "linux",
+        any(target_arch = "x86_64", target_arch = "aarch64")
+    ))]
+    fn messages_reach_the_host_with_status_category_and_instance_name() {
+        let (callback, environment, log) = capturing();
+        let mut l = Logger::new(Some(callback), environment, "damper 1", true, CATEGORIES);
+        l.log(Status::Warning, "logStatusWarning", "50% done");
+        l.status(Status::Error, "bad\0value");
+        l.log_with(Status::Ok, "logEvents", || "built".to_string());
+        l.set_debug_logging(false, &[]).unwrap();
+        l.log_with(Status::Ok, "logEvents", || {
+            unreachable!("not built when not delivered")
+        });
+        l.log(Status::Warning, "logStatusWarning", "dropped");
+        let expected = [
+            (1, "logStatusWarning", "50% done"),
+            // fmi2Error = 3, its standard category; an interior NUL is kept visible.
+            (3, "logStatusError", "bad\\0value"),
+            (0, "logEvents", "built"),
+        ];
+        let got = log.messages();
+        assert_eq!(got.len(), expected.len(), "{got:?}");
+        for ((status, instance, category, message), (s, c, m)) in got.iter().zip(expected) {
+            assert_eq!((*status, category.as_str(), message.as_str()), (s, c, m));
+            assert_eq!(instance, "damper 1");
+        }
     }
 }

@@ -131,12 +131,12 @@ fn a_freed_null_or_foreign_instance_is_refused_without_being_touched() {
         fmi2FreeInstance(c);
         fmi2FreeInstance(null_mut());
         assert_eq!(fmi2Reset(null_mut()), ERROR);
-        let mut not_an_instance = [0u64; 64];
-        assert_eq!(
-            fmi2Terminate(not_an_instance.as_mut_ptr() as *mut c_void),
-            ERROR
-        );
-        assert_eq!(not_an_instance, [0; 64]);
+        // Zeroed memory read as an instance would be in Instantiated, where this call is
+        // allowed and writes the state: it must not be reached.
+        let mut not_an_instance = [0u64; 128];
+        let foreign = not_an_instance.as_mut_ptr() as *mut c_void;
+        assert_eq!(fmi2EnterInitializationMode(foreign), ERROR);
+        assert_eq!(not_an_instance, [0; 128]);
     }
 }
 
@@ -340,4 +340,60 @@ fn fmu_state_handles_are_reused_freed_and_serialized() {
         fmi2FreeInstance(c);
         fmi2FreeInstance(d);
     }
+}
+
+#[test]
+#[cfg(all(
+    target_os = "linux",
+    any(target_arch = "x86_64", target_arch = "aarch64")
+))]
+fn refusals_and_panics_are_logged_with_their_reason_even_with_logging_off() {
+    use crate::fmi::logger::tests::capturing;
+    let _serial = serial();
+    let (logger, environment, log) = capturing();
+    let f = fmi2CallbackFunctions {
+        logger: Some(logger),
+        componentEnvironment: environment,
+        ..callbacks()
+    };
+    let guid = c"{point-mass}".as_ptr();
+    let refused = create(
+        c"m".as_ptr(),
+        abi::fmi2CoSimulation,
+        c"{x}".as_ptr(),
+        null(),
+        &f,
+    );
+    assert!(refused.is_null());
+    let c = create(c"m".as_ptr(), abi::fmi2CoSimulation, guid, null(), &f);
+    unsafe {
+        assert_eq!(fmi2DoStep(c, 0.0, 1.0, 0), ERROR);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(c), OK);
+        assert_eq!(fmi2ExitInitializationMode(c), OK);
+        assert_eq!(fmi2DoStep(c, 0.0, t::PANIC_STEP, 0), ERROR);
+        fmi2FreeInstance(c);
+    }
+    let messages: Vec<(c_int, String)> = log
+        .messages()
+        .into_iter()
+        .map(|(status, _, _, message)| (status, message))
+        .collect();
+    let error = abi::fmi2Error as c_int;
+    assert_eq!(
+        messages,
+        [
+            (
+                error,
+                "fmi2Instantiate: unknown GUID \"{x}\"; this library provides: PointMass {point-mass}"
+                    .to_string()
+            ),
+            (error, "fmi2DoStep: illegal call in state Instantiated".to_string()),
+            (
+                error,
+                "fmi2DoStep: internal error (panic: the fixture panics on a step of 77 s)"
+                    .to_string()
+            ),
+        ]
+    );
 }
