@@ -63,111 +63,25 @@ const fn var(
 
 const ANY: (f64, f64) = (f64::NEG_INFINITY, f64::INFINITY);
 
+/// One row per variable: name, value reference, type, causality, variability, initial, start,
+/// [min, max].
+#[rustfmt::skip]
 static VARIABLES: [VariableInfo; 10] = {
     use Causality as Ca;
     use Variability as V;
     use VariableKind as T;
+    use Initial as I;
     [
-        var(
-            "k",
-            K,
-            T::Real,
-            Ca::Parameter,
-            V::Fixed,
-            Some(Initial::Exact),
-            Start::Real(2.0),
-            (0.5, 10.0),
-        ),
-        var(
-            "gain",
-            GAIN,
-            T::Real,
-            Ca::Parameter,
-            V::Tunable,
-            Some(Initial::Exact),
-            Start::Real(1.0),
-            (-5.0, 5.0),
-        ),
-        var(
-            "u",
-            U,
-            T::Real,
-            Ca::Input,
-            V::Continuous,
-            None,
-            Start::Real(0.0),
-            (-100.0, 100.0),
-        ),
-        var(
-            "y",
-            Y,
-            T::Real,
-            Ca::Output,
-            V::Continuous,
-            Some(Initial::Calculated),
-            Start::None,
-            ANY,
-        ),
-        var(
-            "x0",
-            X0,
-            T::Real,
-            Ca::Local,
-            V::Continuous,
-            Some(Initial::Approx),
-            Start::Real(0.25),
-            ANY,
-        ),
-        var(
-            "z",
-            Z,
-            T::Real,
-            Ca::Output,
-            V::Continuous,
-            Some(Initial::Calculated),
-            Start::None,
-            ANY,
-        ),
-        var(
-            "c",
-            C,
-            T::Real,
-            Ca::Local,
-            V::Constant,
-            Some(Initial::Exact),
-            Start::Real(9.81),
-            ANY,
-        ),
-        var(
-            "n",
-            0,
-            T::Integer,
-            Ca::Parameter,
-            V::Fixed,
-            Some(Initial::Exact),
-            Start::Integer(3),
-            (1.0, 7.0),
-        ),
-        var(
-            "flag",
-            0,
-            T::Boolean,
-            Ca::Parameter,
-            V::Tunable,
-            Some(Initial::Exact),
-            Start::Boolean(false),
-            ANY,
-        ),
-        var(
-            "label",
-            0,
-            T::String,
-            Ca::Parameter,
-            V::Fixed,
-            Some(Initial::Exact),
-            Start::String("a"),
-            ANY,
-        ),
+        var("k", K, T::Real, Ca::Parameter, V::Fixed, Some(I::Exact), Start::Real(2.0), (0.5, 10.0)),
+        var("gain", GAIN, T::Real, Ca::Parameter, V::Tunable, Some(I::Exact), Start::Real(1.0), (-5.0, 5.0)),
+        var("u", U, T::Real, Ca::Input, V::Continuous, None, Start::Real(0.0), (-100.0, 100.0)),
+        var("y", Y, T::Real, Ca::Output, V::Continuous, Some(I::Calculated), Start::None, ANY),
+        var("x0", X0, T::Real, Ca::Local, V::Continuous, Some(I::Approx), Start::Real(0.25), ANY),
+        var("z", Z, T::Real, Ca::Output, V::Continuous, Some(I::Calculated), Start::None, ANY),
+        var("c", C, T::Real, Ca::Local, V::Constant, Some(I::Exact), Start::Real(9.81), ANY),
+        var("n", 0, T::Integer, Ca::Parameter, V::Fixed, Some(I::Exact), Start::Integer(3), (1.0, 7.0)),
+        var("flag", 0, T::Boolean, Ca::Parameter, V::Tunable, Some(I::Exact), Start::Boolean(false), ANY),
+        var("label", 0, T::String, Ca::Parameter, V::Fixed, Some(I::Exact), Start::String("a"), ANY),
     ]
 };
 
