@@ -235,3 +235,119 @@ impl Joint {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! Every joint's rows against finite differences of its own Φ along a motion of both
+    //! bodies at constant global velocities (v, ω): there dΦ/dt = J (v, ω) − ν and, the
+    //! velocity variables not changing, d²Φ/dt² = −γ (from J v̇ = γ and Φ̈ = J v̇ + J̇ v = 0).
+    use super::*;
+    use crate::mbs::body::{BodyRef, BodyState, BodyStates};
+    use nalgebra::{Matrix3, UnitQuaternion};
+
+    fn frame(angles: [f64; 3]) -> Matrix3<f64> {
+        UnitQuaternion::from_euler_angles(angles[0], angles[1], angles[2])
+            .to_rotation_matrix()
+            .into_inner()
+    }
+
+    /// Two moving bodies at a general pose, t seconds along their constant-velocity motion.
+    fn states_at(t: f64) -> BodyStates {
+        let body = |p: [f64; 3], angles: [f64; 3], v: [f64; 3], w: [f64; 3]| {
+            let (v, w) = (Vector3::from(v), Vector3::from(w));
+            let q = UnitQuaternion::from_scaled_axis(w * t)
+                * UnitQuaternion::from_euler_angles(angles[0], angles[1], angles[2]);
+            BodyState::new(Vector3::from(p) + v * t, q, v, w)
+        };
+        BodyStates::new(vec![
+            body(
+                [0.1, -0.2, 0.3],
+                [0.3, -0.2, 0.5],
+                [0.4, -0.1, 0.2],
+                [0.7, 0.2, -0.5],
+            ),
+            body(
+                [0.5, 0.1, -0.1],
+                [-0.4, 0.6, 0.1],
+                [-0.3, 0.5, 0.1],
+                [-0.2, 0.9, 0.4],
+            ),
+        ])
+    }
+
+    fn joint(kind: JointKind) -> Joint {
+        Joint {
+            name: "j".to_string(),
+            kind,
+            marker1: Marker {
+                body: BodyRef::Body(0),
+                point: Vector3::new(0.2, -0.1, 0.15),
+                frame: frame([0.2, 0.1, -0.3]),
+            },
+            marker2: Marker {
+                body: BodyRef::Body(1),
+                point: Vector3::new(-0.1, 0.25, 0.05),
+                frame: frame([-0.1, 0.4, 0.2]),
+            },
+        }
+    }
+
+    /// The rows at time t of the motion (the bodies' and, for drivers, the signal's).
+    fn rows_at(j: &Joint, t: f64) -> Vec<Row> {
+        let mut rows = vec![Row::default(); j.kind.equations()];
+        j.evaluate(&states_at(t), t, &Inputs::default(), &mut rows);
+        rows
+    }
+
+    #[test]
+    fn jacobians_and_acceleration_terms_match_finite_differences() {
+        let kinds = [
+            JointKind::Spherical,
+            JointKind::Revolute,
+            JointKind::Cylindrical,
+            JointKind::Prismatic,
+            JointKind::Universal,
+            JointKind::Distance { length: 0.7 },
+            JointKind::Fixed,
+        ];
+        let s = states_at(0.0);
+        let (b1, b2) = (s.body(0), s.body(1));
+        let h = 1e-4;
+        for kind in kinds {
+            let j = joint(kind);
+            let (minus, now, plus) = (rows_at(&j, -h), rows_at(&j, 0.0), rows_at(&j, h));
+            for (r, row) in now.iter().enumerate() {
+                let rate = row.jac1[0].dot(&b1.velocity())
+                    + row.jac1[1].dot(&b1.angular_velocity())
+                    + row.jac2[0].dot(&b2.velocity())
+                    + row.jac2[1].dot(&b2.angular_velocity());
+                let fd_rate = (plus[r].phi - minus[r].phi) / (2.0 * h);
+                let fd_accel = (plus[r].phi - 2.0 * row.phi + minus[r].phi) / (h * h);
+                let what = format!("{:?} row {r}", j.kind);
+                assert_eq!(row.nu, 0.0, "{what}: a joint does not move by itself");
+                assert!((rate - fd_rate).abs() < 1e-7, "{what}: {rate} vs {fd_rate}");
+                let accel = -row.gamma;
+                assert!(
+                    (accel - fd_accel).abs() < 1e-5,
+                    "{what}: {accel} vs {fd_accel}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn each_joint_has_the_documented_number_of_equations() {
+        let counts = [
+            (JointKind::Spherical, 3),
+            (JointKind::Revolute, 5),
+            (JointKind::Cylindrical, 4),
+            (JointKind::Prismatic, 5),
+            (JointKind::Universal, 4),
+            (JointKind::Distance { length: 1.0 }, 1),
+            (JointKind::Fixed, 6),
+        ];
+        for (kind, n) in counts {
+            assert_eq!(kind.equations(), n, "{kind:?}");
+        }
+    }
+}
