@@ -240,9 +240,12 @@ impl Joint {
 mod tests {
     //! Every joint's rows against finite differences of its own Φ along a motion of both
     //! bodies at constant global velocities (v, ω): there dΦ/dt = J (v, ω) − ν and, the
-    //! velocity variables not changing, d²Φ/dt² = −γ (from J v̇ = γ and Φ̈ = J v̇ + J̇ v = 0).
+    //! velocity variables not changing, d²Φ/dt² = −γ (from J v̇ = γ and
+    //! Φ̈ = J v̇ + J̇ v + Φ_tt = 0). The angle driver is not among them: it is meant on a
+    //! revolute joint's axis, and the driven slider-crank of `tests/mbs_pendulum.rs` runs it.
     use super::*;
     use crate::mbs::body::{BodyRef, BodyState, BodyStates};
+    use crate::mbs::signal::TimeFunction;
     use nalgebra::{Matrix3, UnitQuaternion};
 
     fn frame(angles: [f64; 3]) -> Matrix3<f64> {
@@ -309,6 +312,10 @@ mod tests {
             JointKind::Universal,
             JointKind::Distance { length: 0.7 },
             JointKind::Fixed,
+            JointKind::PointDriver {
+                direction: Vector3::new(0.6, 0.0, 0.8),
+                signal: Signal::Function(TimeFunction::Polynomial(vec![0.1, 0.3, -0.2])),
+            },
         ];
         let s = states_at(0.0);
         let (b1, b2) = (s.body(0), s.body(1));
@@ -320,11 +327,11 @@ mod tests {
                 let rate = row.jac1[0].dot(&b1.velocity())
                     + row.jac1[1].dot(&b1.angular_velocity())
                     + row.jac2[0].dot(&b2.velocity())
-                    + row.jac2[1].dot(&b2.angular_velocity());
+                    + row.jac2[1].dot(&b2.angular_velocity())
+                    - row.nu;
                 let fd_rate = (plus[r].phi - minus[r].phi) / (2.0 * h);
                 let fd_accel = (plus[r].phi - 2.0 * row.phi + minus[r].phi) / (h * h);
                 let what = format!("{:?} row {r}", j.kind);
-                assert_eq!(row.nu, 0.0, "{what}: a joint does not move by itself");
                 assert!((rate - fd_rate).abs() < 1e-7, "{what}: {rate} vs {fd_rate}");
                 let accel = -row.gamma;
                 assert!(
