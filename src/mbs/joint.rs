@@ -343,6 +343,83 @@ mod tests {
     }
 
     #[test]
+    fn constraint_values_are_the_primitives_of_each_joint() {
+        // From the marker positions and frames: d = p2 − p1, axes x, y, z of each marker.
+        let s = states_at(0.0);
+        let j = joint(JointKind::Spherical);
+        let d = s.marker_position(&j.marker2) - s.marker_position(&j.marker1);
+        let (f1, f2) = (s.marker_frame(&j.marker1), s.marker_frame(&j.marker2));
+        let a1 = |k: usize| -> Vector3<f64> { f1.column(k).into() };
+        let a2 = |k: usize| -> Vector3<f64> { f2.column(k).into() };
+        let (x, y, z) = (0, 1, 2);
+        let cases = [
+            (JointKind::Spherical, vec![d.x, d.y, d.z]),
+            (
+                JointKind::Revolute,
+                vec![d.x, d.y, d.z, a1(x).dot(&a2(z)), a1(y).dot(&a2(z))],
+            ),
+            (
+                JointKind::Cylindrical,
+                vec![
+                    a1(x).dot(&d),
+                    a1(y).dot(&d),
+                    a1(x).dot(&a2(z)),
+                    a1(y).dot(&a2(z)),
+                ],
+            ),
+            (
+                JointKind::Prismatic,
+                vec![
+                    a1(x).dot(&d),
+                    a1(y).dot(&d),
+                    a1(x).dot(&a2(z)),
+                    a1(y).dot(&a2(z)),
+                    a1(x).dot(&a2(y)),
+                ],
+            ),
+            (JointKind::Universal, vec![d.x, d.y, d.z, a1(z).dot(&a2(x))]),
+            (
+                JointKind::Distance { length: 0.7 },
+                vec![(d.norm_squared() - 0.49) / 1.4],
+            ),
+            (
+                JointKind::Fixed,
+                vec![
+                    d.x,
+                    d.y,
+                    d.z,
+                    a1(x).dot(&a2(y)),
+                    a1(y).dot(&a2(z)),
+                    a1(z).dot(&a2(x)),
+                ],
+            ),
+            (
+                JointKind::PointDriver {
+                    direction: Vector3::new(0.6, 0.0, 0.8),
+                    signal: Signal::Function(TimeFunction::Constant(0.25)),
+                },
+                vec![0.6 * d.x + 0.8 * d.z - 0.25],
+            ),
+        ];
+        for (kind, expected) in cases {
+            let j = joint(kind);
+            let phi: Vec<f64> = rows_at(&j, 0.0).iter().map(|r| r.phi).collect();
+            assert_eq!(phi.len(), expected.len(), "{:?}", j.kind);
+            for (got, want) in phi.iter().zip(&expected) {
+                assert!(
+                    (got - want).abs() < 1e-14,
+                    "{:?}: {phi:?} vs {expected:?}",
+                    j.kind
+                );
+            }
+            assert!(
+                expected.iter().all(|v| v.abs() > 1e-3),
+                "a general pose: {expected:?}"
+            );
+        }
+    }
+
+    #[test]
     fn each_joint_has_the_documented_number_of_equations() {
         let counts = [
             (JointKind::Spherical, 3),
