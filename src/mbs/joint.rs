@@ -420,6 +420,73 @@ mod tests {
     }
 
     #[test]
+    fn angles_wrap_into_minus_pi_to_pi() {
+        use std::f64::consts::PI;
+        // Hand values: a turn more or less is the same angle; π itself maps to −π.
+        let cases = [
+            (0.5, 0.5),
+            (1.5 * PI, -0.5 * PI),
+            (-1.5 * PI, 0.5 * PI),
+            (2.0 * PI + 0.1, 0.1),
+            (PI, -PI),
+        ];
+        for (a, wrapped) in cases {
+            assert!(
+                (wrap_angle(a) - wrapped).abs() < 1e-12,
+                "{a}: {}",
+                wrap_angle(a)
+            );
+        }
+    }
+
+    #[test]
+    fn the_angle_driver_follows_its_signal_about_the_common_axis() {
+        // Both bodies turn about the global z axis, the markers' common axis: the relative
+        // angle is θ2 − θ1 = 1.1 − 0.3 at t = 0 and changes at ω2 − ω1 = −1.1 rad/s.
+        let states = |t: f64| {
+            let body = |theta: f64, w: f64| {
+                let q = UnitQuaternion::from_euler_angles(0.0, 0.0, theta + w * t);
+                BodyState::new(
+                    Vector3::zeros(),
+                    q,
+                    Vector3::zeros(),
+                    Vector3::new(0.0, 0.0, w),
+                )
+            };
+            BodyStates::new(vec![body(0.3, 0.7), body(1.1, -0.4)])
+        };
+        let marker = |i| Marker {
+            body: BodyRef::Body(i),
+            point: Vector3::zeros(),
+            frame: Matrix3::identity(),
+        };
+        let j = Joint {
+            name: "drive".to_string(),
+            kind: JointKind::AngleDriver {
+                signal: Signal::Function(TimeFunction::Polynomial(vec![0.2, 0.1, 0.05])),
+            },
+            marker1: marker(0),
+            marker2: marker(1),
+        };
+        let row_at = |t: f64| {
+            let mut rows = [Row::default()];
+            j.evaluate(&states(t), t, &Inputs::default(), &mut rows);
+            rows[0]
+        };
+        let row = row_at(0.0);
+        // Φ = (θ2 − θ1) − f(0); ν = f'(0) = 0.1; γ = f''(0) = 0.1 (ω1 along the axis).
+        assert!((row.phi - (0.8 - 0.2)).abs() < 1e-12, "{row:?}");
+        assert_eq!((row.nu, row.gamma), (0.1, 0.1));
+        let rate = row.jac1[1].z * 0.7 + row.jac2[1].z * -0.4 - row.nu;
+        let h = 1e-4;
+        let fd = (row_at(h).phi - row_at(-h).phi) / (2.0 * h);
+        assert!(
+            (rate - fd).abs() < 1e-8 && (rate - (-1.1 - 0.1)).abs() < 1e-12,
+            "{rate} {fd}"
+        );
+    }
+
+    #[test]
     fn each_joint_has_the_documented_number_of_equations() {
         let counts = [
             (JointKind::Spherical, 3),
