@@ -1,144 +1,26 @@
 //! One FMU instance: its state in the calling sequence, time, logging, FMU states and the model.
 //! Safe Rust only; [`super::ffi`] turns C arguments into the slices and strings used here.
+//! This file: the instance, its life cycle and fmi2DoStep; the values (fmi2SetXXX/GetXXX) are
+//! in `values`, the FMU states in `states`, fmi2GetDirectionalDerivative in `derivatives`, the
+//! type-erased model in `model_box`.
 
 use super::logger::Logger;
-use super::model::{
-    InstantiationContext, Model, ModelError, ModelInfo, Start, StateReader, StateWriter,
-    StepFailure, ValueReference, VariableInfo, VariableKind,
-};
-use super::serialize;
-use super::{FmiError, FmiFunction, FmiResult, FmiState, Status};
-use crate::model_description::Causality;
+use super::model::{InstantiationContext, Model, ModelInfo, Start, StepFailure};
+use super::{FmiError, FmiResult, FmiState, Status};
 use std::any::Any;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 mod derivatives;
 mod lookup;
+mod model_box;
+mod states;
+mod values;
+
+use model_box::{DynModel, ModelBox};
+use states::Snapshot;
 
 /// Two communication points closer than this (relative to max(1, |t|)) are the same point.
 /// Hosts accumulate `t += h`; this absorbs their rounding without hiding a skipped step.
 const TIME_TOLERANCE: f64 = 1e-9;
-
-/// The model behind a component, with value references still untyped. Implemented for every
-/// [`Model`] by [`ModelBox`].
-trait DynModel {
-    fn get_real(&self, vr: u32) -> Option<f64>;
-    fn set_real(&mut self, vr: u32, value: f64);
-    fn get_integer(&self, vr: u32) -> Option<i32>;
-    fn set_integer(&mut self, vr: u32, value: i32);
-    fn get_boolean(&self, vr: u32) -> Option<bool>;
-    fn set_boolean(&mut self, vr: u32, value: bool);
-    fn get_string(&self, vr: u32) -> Option<&str>;
-    fn set_string(&mut self, vr: u32, value: &str);
-    fn calculate(&mut self);
-    fn initialize(&mut self, start_time: f64, logger: &Logger) -> Result<(), ModelError>;
-    fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepFailure>;
-    fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, ModelError>;
-    fn outputs_unavailable(&self) -> Option<String>;
-    fn check_step(&self, step: f64) -> Result<(), String>;
-    fn clone_box(&self) -> Box<dyn DynModel>;
-    fn save(&self) -> Box<dyn Any + Send>;
-    /// Saves into `state` if it is a state of this model type (allocation-free then).
-    fn save_into(&self, state: &mut (dyn Any + Send)) -> bool;
-    fn restore(&mut self, state: &(dyn Any + Send)) -> Result<(), String>;
-    fn write_state(&self, state: &(dyn Any + Send), out: &mut StateWriter);
-    fn read_state(
-        &self,
-        input: &mut StateReader,
-    ) -> Result<Box<dyn Any + Send>, super::model::StateError>;
-}
-
-struct ModelBox<M: Model>(M);
-
-impl<M: Model> DynModel for ModelBox<M> {
-    fn get_real(&self, vr: u32) -> Option<f64> {
-        M::Real::from_vr(vr).map(|r| self.0.get_real(r))
-    }
-    fn set_real(&mut self, vr: u32, value: f64) {
-        if let Some(r) = M::Real::from_vr(vr) {
-            self.0.set_real(r, value)
-        }
-    }
-    fn get_integer(&self, vr: u32) -> Option<i32> {
-        M::Integer::from_vr(vr).map(|r| self.0.get_integer(r))
-    }
-    fn set_integer(&mut self, vr: u32, value: i32) {
-        if let Some(r) = M::Integer::from_vr(vr) {
-            self.0.set_integer(r, value)
-        }
-    }
-    fn get_boolean(&self, vr: u32) -> Option<bool> {
-        M::Boolean::from_vr(vr).map(|r| self.0.get_boolean(r))
-    }
-    fn set_boolean(&mut self, vr: u32, value: bool) {
-        if let Some(r) = M::Boolean::from_vr(vr) {
-            self.0.set_boolean(r, value)
-        }
-    }
-    fn get_string(&self, vr: u32) -> Option<&str> {
-        M::String::from_vr(vr).map(|r| self.0.get_string(r))
-    }
-    fn set_string(&mut self, vr: u32, value: &str) {
-        if let Some(r) = M::String::from_vr(vr) {
-            self.0.set_string(r, value)
-        }
-    }
-    fn calculate(&mut self) {
-        self.0.calculate()
-    }
-    fn initialize(&mut self, start_time: f64, logger: &Logger) -> Result<(), ModelError> {
-        self.0.initialize(start_time, logger)
-    }
-    fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepFailure> {
-        self.0.do_step(time, step, logger)
-    }
-    fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, ModelError> {
-        match (M::Real::from_vr(unknown), M::Real::from_vr(known)) {
-            (Some(u), Some(k)) => self.0.partial_derivative(u, k),
-            _ => Err(ModelError::Unsupported {
-                function: "fmi2GetDirectionalDerivative",
-            }),
-        }
-    }
-    fn outputs_unavailable(&self) -> Option<String> {
-        self.0.outputs_unavailable()
-    }
-    fn check_step(&self, step: f64) -> Result<(), String> {
-        self.0.check_step(step)
-    }
-    fn clone_box(&self) -> Box<dyn DynModel> {
-        Box::new(ModelBox(self.0.clone()))
-    }
-    fn save(&self) -> Box<dyn Any + Send> {
-        Box::new(self.0.save_state())
-    }
-    fn save_into(&self, state: &mut (dyn Any + Send)) -> bool {
-        match state.downcast_mut::<M::State>() {
-            Some(s) => {
-                self.0.save_state_into(s);
-                true
-            }
-            None => false,
-        }
-    }
-    fn restore(&mut self, state: &(dyn Any + Send)) -> Result<(), String> {
-        let state = state
-            .downcast_ref::<M::State>()
-            .ok_or_else(|| "the FMU state belongs to another model".to_string())?;
-        self.0.restore_state(state)
-    }
-    fn write_state(&self, state: &(dyn Any + Send), out: &mut StateWriter) {
-        if let Some(state) = state.downcast_ref::<M::State>() {
-            M::write_state(state, out);
-        }
-    }
-    fn read_state(
-        &self,
-        input: &mut StateReader,
-    ) -> Result<Box<dyn Any + Send>, super::model::StateError> {
-        Ok(Box::new(M::read_state(input)?))
-    }
-}
 
 /// The instance-level part of an FMU state (the model keeps its own).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -161,57 +43,7 @@ impl Clock {
         last_successful_time: 0.0,
         dirty: true,
     };
-
-    fn write(&self, out: &mut StateWriter) {
-        out.u8(self.state as u8);
-        out.f64(self.time);
-        out.f64(self.start_time);
-        out.bool(self.stop_time.is_some());
-        out.f64(self.stop_time.unwrap_or(0.0));
-        out.f64(self.last_successful_time);
-        out.bool(self.dirty);
-    }
-
-    fn read(input: &mut StateReader) -> Result<Clock, String> {
-        let state_byte = input.u8().map_err(|e| e.0)?;
-        let state = FmiState::from_u8(state_byte)
-            .filter(|s| FmiFunction::GetFmuState.allowed_in(*s) && *s != FmiState::StepCanceled)
-            .ok_or_else(|| {
-                format!("state byte {state_byte} is not a state in which an FMU state can be taken")
-            })?;
-        let time = input.f64().map_err(|e| e.0)?;
-        let start_time = input.f64().map_err(|e| e.0)?;
-        let has_stop = input.bool().map_err(|e| e.0)?;
-        let stop = input.f64().map_err(|e| e.0)?;
-        let last_successful_time = input.f64().map_err(|e| e.0)?;
-        let dirty = input.bool().map_err(|e| e.0)?;
-        if !(time.is_finite()
-            && start_time.is_finite()
-            && stop.is_finite()
-            && last_successful_time.is_finite())
-        {
-            return Err("times in the serialized state are not finite".to_string());
-        }
-        Ok(Clock {
-            state,
-            time,
-            start_time,
-            stop_time: has_stop.then_some(stop),
-            last_successful_time,
-            dirty,
-        })
-    }
 }
-
-/// A saved FMU state (fmi2GetFMUstate): the instance's clock and the model's state value.
-struct Snapshot {
-    clock: Clock,
-    model: Box<dyn Any + Send>,
-}
-
-/// Handles of FMU states are ids from this counter, never addresses: a stale or foreign handle
-/// is an unknown id, not a dangling pointer.
-static NEXT_SNAPSHOT_ID: AtomicU64 = AtomicU64::new(1);
 
 /// One FMU instance.
 pub struct Component {
@@ -386,215 +218,6 @@ impl Component {
         Ok(())
     }
 
-    // ----- values -------------------------------------------------------------------------
-
-    fn lookup(
-        &self,
-        function: &str,
-        kind: VariableKind,
-        vr: u32,
-    ) -> FmiResult<&'static VariableInfo> {
-        self.table
-            .variable(kind, vr)
-            .ok_or_else(|| Self::unknown(function, kind, vr))
-    }
-
-    // The checks below run for every value of every call; their messages are built apart
-    // (cold), so that a value that passes costs a table load and a few comparisons.
-
-    #[cold]
-    fn unknown(function: &str, kind: VariableKind, vr: u32) -> FmiError {
-        FmiError::error(format!(
-            "{function}: unknown value reference {vr} (no {kind:?} variable has it)"
-        ))
-    }
-
-    #[cold]
-    fn not_settable(function: &str, v: &VariableInfo, state: FmiState) -> FmiError {
-        FmiError::error(format!(
-            "{function}: variable \"{}\" (causality {}, variability {}) cannot be set in state {}",
-            v.name,
-            v.causality.as_str(),
-            v.variability.as_str(),
-            state.name()
-        ))
-    }
-
-    #[cold]
-    fn out_of_range(function: &str, v: &VariableInfo, value: f64) -> FmiError {
-        if value.is_finite() {
-            FmiError::error(format!(
-                "{function}: value {value} for \"{}\" is outside [{}, {}] {}",
-                v.name, v.min, v.max, v.unit
-            ))
-        } else {
-            FmiError::error(format!(
-                "{function}: value {value} for \"{}\" is not a finite number",
-                v.name
-            ))
-        }
-    }
-
-    /// The variable of `vr` if the host may set it in the current state.
-    #[inline]
-    fn settable(
-        &self,
-        function: &str,
-        kind: VariableKind,
-        vr: u32,
-    ) -> FmiResult<&'static VariableInfo> {
-        match self.table.settable(kind, vr, self.clock.state) {
-            Ok(Some(v)) => Ok(v),
-            Ok(None) => Err(Self::unknown(function, kind, vr)),
-            Err(v) => Err(Self::not_settable(function, v, self.clock.state)),
-        }
-    }
-
-    /// Validates every value before storing any, so a rejected call changes nothing.
-    fn check_settable(&self, function: &str, kind: VariableKind, vrs: &[u32]) -> FmiResult {
-        for &vr in vrs {
-            self.settable(function, kind, vr)?;
-        }
-        Ok(())
-    }
-
-    /// Finite and within the variable's [min, max].
-    #[inline]
-    fn check_range(v: &VariableInfo, function: &str, value: f64) -> FmiResult {
-        if value.is_finite() && value >= v.min && value <= v.max {
-            Ok(())
-        } else {
-            Err(Self::out_of_range(function, v, value))
-        }
-    }
-
-    fn refresh(&mut self) {
-        if self.clock.dirty && self.clock.state != FmiState::Instantiated {
-            self.model.calculate();
-            self.clock.dirty = false;
-        }
-    }
-
-    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> FmiResult {
-        const F: &str = "fmi2SetReal";
-        // Every value checked (settable in this state, finite, in range) before any is stored.
-        for (&vr, &value) in vrs.iter().zip(values) {
-            Self::check_range(self.settable(F, VariableKind::Real, vr)?, F, value)?;
-        }
-        for (&vr, &value) in vrs.iter().zip(values) {
-            self.model.set_real(vr, value);
-        }
-        self.clock.dirty |= !vrs.is_empty();
-        Ok(())
-    }
-
-    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> FmiResult {
-        const F: &str = "fmi2SetInteger";
-        for (&vr, &value) in vrs.iter().zip(values) {
-            Self::check_range(
-                self.settable(F, VariableKind::Integer, vr)?,
-                F,
-                f64::from(value),
-            )?;
-        }
-        for (&vr, &value) in vrs.iter().zip(values) {
-            self.model.set_integer(vr, value);
-        }
-        self.clock.dirty |= !vrs.is_empty();
-        Ok(())
-    }
-
-    /// Booleans arrive as C ints: 0 is false, anything else true (as the standard's fmi2True = 1
-    /// and C's truth rule).
-    pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> FmiResult {
-        self.check_settable("fmi2SetBoolean", VariableKind::Boolean, vrs)?;
-        for (&vr, &value) in vrs.iter().zip(values) {
-            self.model.set_boolean(vr, value != 0);
-        }
-        self.clock.dirty |= !vrs.is_empty();
-        Ok(())
-    }
-
-    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> FmiResult {
-        self.check_settable("fmi2SetString", VariableKind::String, vrs)?;
-        for (&vr, value) in vrs.iter().zip(values) {
-            self.model.set_string(vr, value);
-        }
-        self.clock.dirty |= !vrs.is_empty();
-        Ok(())
-    }
-
-    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> FmiResult {
-        self.refresh();
-        for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            // The model's typed getter knows exactly the Real value references of the model
-            // description (both come from it): `None` is an unknown reference.
-            let value = self
-                .model
-                .get_real(vr)
-                .ok_or_else(|| Self::unknown("fmi2GetReal", VariableKind::Real, vr))?;
-            *slot = if value.is_finite() {
-                value
-            } else {
-                return Err(self.not_finite("fmi2GetReal", self.real_name(vr)));
-            };
-        }
-        Ok(())
-    }
-
-    /// A Real leaves the FMU with fmi2OK only if it is finite; otherwise fmi2Error naming the
-    /// variable and why the model has no value for it.
-    /// The error for a Real the model could not compute (a value never leaves non-finite).
-    #[cold]
-    fn not_finite(&self, function: &str, name: &str) -> FmiError {
-        FmiError::error(format!(
-            "{function}: \"{name}\" has no finite value in state {}: {}",
-            self.clock.state.name(),
-            self.model
-                .outputs_unavailable()
-                .unwrap_or_else(|| "the model could not compute it".to_string())
-        ))
-    }
-
-    #[cold]
-    fn real_name(&self, vr: u32) -> &'static str {
-        self.table
-            .variable(VariableKind::Real, vr)
-            .map_or("?", |v| v.name)
-    }
-
-    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> FmiResult {
-        self.refresh();
-        for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            self.lookup("fmi2GetInteger", VariableKind::Integer, vr)?;
-            *slot = self.model.get_integer(vr).unwrap_or_default();
-        }
-        Ok(())
-    }
-
-    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> FmiResult {
-        self.refresh();
-        for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            self.lookup("fmi2GetBoolean", VariableKind::Boolean, vr)?;
-            *slot = i32::from(self.model.get_boolean(vr).unwrap_or_default());
-        }
-        Ok(())
-    }
-
-    /// Calls `each` with every requested string (the FFI layer keeps them alive for the host).
-    pub fn get_strings(&mut self, vrs: &[u32], mut each: impl FnMut(usize, &str)) -> FmiResult {
-        self.refresh();
-        for (i, &vr) in vrs.iter().enumerate() {
-            self.lookup("fmi2GetString", VariableKind::String, vr)?;
-            each(i, self.model.get_string(vr).unwrap_or_default());
-        }
-        Ok(())
-    }
-
-    pub fn keep_returned_strings(&mut self, strings: Vec<std::ffi::CString>) {
-        self.returned_strings = strings;
-    }
-
     // ----- stepping -----------------------------------------------------------------------
 
     pub fn do_step(&mut self, current_communication_point: f64, step: f64) -> FmiResult {
@@ -676,133 +299,241 @@ impl Component {
             ))),
         }
     }
+}
 
-    // ----- FMU states ---------------------------------------------------------------------
+#[cfg(test)]
+mod tests {
+    use super::StatusKind;
+    use crate::abi;
+    use crate::fmi::test_model::{self as t, instance, stepping};
+    use crate::fmi::{FmiState, Status};
 
-    /// fmi2GetFMUstate: saves into `existing` if it is a state of this instance, else into a new one.
-    pub fn get_fmu_state(&mut self, existing: Option<u64>) -> FmiResult<u64> {
-        if let Some(id) = existing
-            && let Some((_, snapshot)) = self.snapshots.iter_mut().find(|(sid, _)| *sid == id)
-            && self.model.save_into(snapshot.model.as_mut())
-        {
-            snapshot.clock = self.clock;
-            return Ok(id);
+    fn real(c: &mut super::Component, vr: u32) -> f64 {
+        let mut out = [f64::NAN];
+        c.get_real(&[vr], &mut out).unwrap();
+        out[0]
+    }
+
+    #[test]
+    fn status_kinds_are_the_standards_codes() {
+        // fmi2StatusKind of FMI 2.0, 4.2.3: fmi2DoStepStatus = 0 .. fmi2Terminated = 3.
+        let kinds = [
+            (abi::fmi2DoStepStatus, StatusKind::DoStepStatus),
+            (abi::fmi2PendingStatus, StatusKind::PendingStatus),
+            (abi::fmi2LastSuccessfulTime, StatusKind::LastSuccessfulTime),
+            (abi::fmi2Terminated, StatusKind::Terminated),
+        ];
+        for (code, kind) in kinds {
+            assert_eq!(StatusKind::from_c(code), Some(kind));
         }
-        let id = NEXT_SNAPSHOT_ID.fetch_add(1, Ordering::Relaxed);
-        self.snapshots.push((
-            id,
-            Snapshot {
-                clock: self.clock,
-                model: self.model.save(),
-            },
-        ));
-        Ok(id)
+        assert_eq!(StatusKind::from_c(4), None);
     }
 
-    fn snapshot(&self, function: &str, id: u64) -> FmiResult<&Snapshot> {
-        self.snapshots
-            .iter()
-            .find(|(sid, _)| *sid == id)
-            .map(|(_, s)| s)
-            .ok_or_else(|| {
-                FmiError::error(format!(
-                    "{function}: FMU state {id:#x} is not a live state of this instance"
-                ))
-            })
+    #[test]
+    fn an_instance_reports_its_model_state_and_time() {
+        let c = instance();
+        assert_eq!(c.info().guid, "{point-mass}");
+        assert_eq!(c.state(), FmiState::Instantiated);
+        assert_eq!(c.time(), 0.0);
+        assert_eq!(stepping(2.5).time(), 2.5);
+        let mut c = instance();
+        assert!(
+            c.logger_mut()
+                .set_debug_logging(true, &["logBogus"])
+                .is_err()
+        );
+        assert!(!c.logger().is_enabled(Status::Ok, "logEvents"));
     }
 
-    /// A deserialized state must hold only values fmi2SetXXX would have accepted: every input
-    /// and parameter finite and inside its declared [min, max].
-    fn check_restored_values(&self, model: &dyn DynModel) -> Result<(), String> {
-        for v in self.info.variables {
-            if !matches!(v.causality, Causality::Input | Causality::Parameter) {
-                continue;
-            }
-            let value = match v.kind {
-                VariableKind::Real => model.get_real(v.value_reference),
-                VariableKind::Integer => model.get_integer(v.value_reference).map(f64::from),
-                VariableKind::Boolean | VariableKind::String => continue,
-            };
-            let Some(value) = value else { continue };
-            if !value.is_finite() || value < v.min || value > v.max {
-                return Err(format!(
-                    "\"{}\" = {value} is outside [{}, {}] {}",
-                    v.name, v.min, v.max, v.unit
-                ));
-            }
+    #[test]
+    fn the_error_state_never_lifts_a_fatal_one() {
+        let mut c = stepping(0.0);
+        c.enter_error_state();
+        assert_eq!(c.state(), FmiState::Error);
+        c.clock.state = FmiState::Fatal;
+        c.enter_error_state();
+        assert_eq!(c.state(), FmiState::Fatal);
+    }
+
+    #[test]
+    fn setup_experiment_refuses_what_the_standard_cannot_mean() {
+        let mut c = instance();
+        for start in [f64::NAN, f64::INFINITY] {
+            assert!(c.setup_experiment(None, start, None).is_err(), "{start}");
         }
-        Ok(())
-    }
-
-    pub fn set_fmu_state(&mut self, id: u64) -> FmiResult {
-        let index = self
-            .snapshots
-            .iter()
-            .position(|(sid, _)| *sid == id)
-            .ok_or_else(|| {
-                FmiError::error(format!(
-                    "fmi2SetFMUstate: FMU state {id:#x} is not a live state of this instance"
-                ))
-            })?;
-        let snapshot = &self.snapshots[index].1;
-        let clock = snapshot.clock;
-        self.model
-            .restore(snapshot.model.as_ref())
-            .map_err(|e| FmiError::error(format!("fmi2SetFMUstate: {e}")))?;
-        self.clock = clock;
-        self.log_event(|| format!("fmi2SetFMUstate: restored t = {}", clock.time));
-        Ok(())
-    }
-
-    pub fn free_fmu_state(&mut self, id: u64) -> FmiResult {
-        let before = self.snapshots.len();
-        self.snapshots.retain(|(sid, _)| *sid != id);
-        if self.snapshots.len() == before {
-            return Err(FmiError::error(format!(
-                "fmi2FreeFMUstate: FMU state {id:#x} is not a live state of this instance"
-            )));
+        // A tolerance must be a positive number (0 is none).
+        for tol in [0.0, -1e-6, f64::NAN, f64::INFINITY] {
+            assert!(c.setup_experiment(Some(tol), 0.0, None).is_err(), "{tol}");
         }
-        Ok(())
-    }
-
-    pub fn serialize_fmu_state(&self, function: &str, id: u64) -> FmiResult<Vec<u8>> {
-        let snapshot = self.snapshot(function, id)?;
-        let mut payload = StateWriter::default();
-        snapshot.clock.write(&mut payload);
-        self.model
-            .write_state(snapshot.model.as_ref(), &mut payload);
-        Ok(serialize::frame(self.info.guid, &payload.bytes))
-    }
-
-    /// fmi2DeSerializeFMUstate: checks everything before it creates (or overwrites) a state.
-    pub fn deserialize_fmu_state(&mut self, bytes: &[u8], existing: Option<u64>) -> FmiResult<u64> {
-        const F: &str = "fmi2DeSerializeFMUstate";
-        let payload = serialize::unframe(self.info.guid, bytes)
-            .map_err(|e| FmiError::error(format!("{F}: {e}")))?;
-        let mut reader = StateReader::new(payload);
-        let clock = Clock::read(&mut reader).map_err(|e| FmiError::error(format!("{F}: {e}")))?;
-        let model = self
-            .model
-            .read_state(&mut reader)
-            .map_err(|e| FmiError::error(format!("{F}: {}", e.0)))?;
-        reader
-            .finish()
-            .map_err(|e| FmiError::error(format!("{F}: {}", e.0)))?;
-        // Check the values in a scratch copy: deserializing must not change the instance.
-        let mut scratch = self.model.clone_box();
-        scratch
-            .restore(model.as_ref())
-            .map_err(|e| FmiError::error(format!("{F}: {e}")))?;
-        self.check_restored_values(scratch.as_ref())
-            .map_err(|e| FmiError::error(format!("{F}: {e}")))?;
-        if let Some(id) = existing
-            && let Some((_, snapshot)) = self.snapshots.iter_mut().find(|(sid, _)| *sid == id)
-        {
-            *snapshot = Snapshot { clock, model };
-            return Ok(id);
+        // stopTime finite and not before startTime; equal is an empty experiment.
+        for stop in [0.9, f64::INFINITY, f64::NAN] {
+            assert!(c.setup_experiment(None, 1.0, Some(stop)).is_err(), "{stop}");
         }
-        let id = NEXT_SNAPSHOT_ID.fetch_add(1, Ordering::Relaxed);
-        self.snapshots.push((id, Snapshot { clock, model }));
-        Ok(id)
+        assert_eq!(c.time(), 0.0, "a refused call changes nothing");
+        assert_eq!(c.setup_experiment(Some(1e-6), 1.0, Some(1.0)), Ok(()));
+        assert_eq!(c.time(), 1.0);
+        assert_eq!(c.real_status(StatusKind::LastSuccessfulTime), Ok(1.0));
+        assert_eq!(c.clock.stop_time, Some(1.0));
+    }
+
+    #[test]
+    fn initialization_computes_the_outputs_or_fails_into_the_error_state() {
+        let mut c = instance();
+        c.enter_initialization_mode().unwrap();
+        assert_eq!(c.state(), FmiState::InitializationMode);
+        c.exit_initialization_mode().unwrap();
+        assert_eq!(c.state(), FmiState::StepComplete);
+        // y = gain u + k x + n + len(label) = 1 * 0 + 2 * 0.25 + 3 + 1.
+        assert_eq!(real(&mut c, t::Y), 4.5);
+
+        let mut c = instance();
+        c.enter_initialization_mode().unwrap();
+        c.set_real(&[t::K], &[9.5]).unwrap();
+        let e = c.exit_initialization_mode().unwrap_err();
+        assert_eq!(e.status, Status::Error);
+        assert!(e.message.contains("k = 9.5 is stiffer than 9"), "{e:?}");
+        assert_eq!(c.state(), FmiState::Error);
+    }
+
+    #[test]
+    fn terminate_and_reset_follow_the_state_table() {
+        let mut c = stepping(3.0);
+        c.set_real(&[t::U, t::GAIN], &[2.0, -1.0]).unwrap();
+        c.do_step(3.0, 0.5).unwrap();
+        c.terminate().unwrap();
+        assert_eq!(c.state(), FmiState::Terminated);
+        c.reset().unwrap();
+        // As right after fmi2Instantiate: state, time, every start value.
+        assert_eq!(c.state(), FmiState::Instantiated);
+        assert_eq!(c.time(), 0.0);
+        assert_eq!(c.clock, super::Clock::AFTER_INSTANTIATION);
+        c.enter_initialization_mode().unwrap();
+        for (vr, start) in [(t::U, 0.0), (t::GAIN, 1.0), (t::X0, 0.25), (t::K, 2.0)] {
+            assert_eq!(real(&mut c, vr), start, "{vr}");
+        }
+    }
+
+    #[test]
+    fn a_step_advances_the_model_and_the_clock() {
+        let mut c = stepping(1000.0);
+        c.set_real(&[t::U], &[2.0]).unwrap();
+        c.do_step(1000.0, 0.5).unwrap();
+        assert_eq!(c.time(), 1000.5);
+        assert_eq!(c.real_status(StatusKind::LastSuccessfulTime), Ok(1000.5));
+        // x = 0.25 + 2 * 0.5; y = 1 * 2 + 2 * 1.25 + 3 + 1.
+        assert_eq!(real(&mut c, t::Z), 1.25);
+        assert_eq!(real(&mut c, t::Y), 8.5);
+        assert_eq!(c.state(), FmiState::StepComplete);
+    }
+
+    #[test]
+    fn a_step_must_be_positive_and_start_at_the_instances_time() {
+        let mut c = stepping(1000.0);
+        for h in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(c.do_step(1000.0, h).is_err(), "{h}");
+        }
+        for t in [f64::NAN, 999.0, 1001.0] {
+            assert!(c.do_step(t, 1.0).is_err(), "{t}");
+        }
+        // Within 1e-9 max(1, |t|) = 1e-6 s of the instance's time is the same point.
+        c.do_step(1000.0 + 5e-7, 1.0).unwrap();
+        assert_eq!(c.time(), 1001.0);
+        assert!(c.do_step(1001.0 + 2e-6, 1.0).is_err());
+        // At t = 0 the tolerance is 1e-9 exactly, inclusive.
+        let mut c = stepping(0.0);
+        c.do_step(1e-9, 0.5).unwrap();
+        assert_eq!(c.time(), 0.5);
+    }
+
+    #[test]
+    fn the_last_step_lands_on_stop_time() {
+        let mut c = instance();
+        c.setup_experiment(None, 0.0, Some(0.5)).unwrap();
+        c.enter_initialization_mode().unwrap();
+        c.exit_initialization_mode().unwrap();
+        // Past stopTime by more than the tolerance (1e-9 s here): refused.
+        assert!(c.do_step(0.0, 0.5 + 2e-9).is_err());
+        // By exactly the tolerance: taken, and the time is stopTime itself.
+        c.do_step(0.0, 0.5 + 1e-9).unwrap();
+        assert_eq!(c.time(), 0.5);
+    }
+
+    #[test]
+    fn the_model_refuses_steps_it_cannot_take_by_their_length() {
+        // The model sees the step's length (150 s), not its end (1150 s).
+        let mut c = stepping(1000.0);
+        let e = c.do_step(1000.0, 150.0).unwrap_err();
+        assert!(e.message.contains("a step of 150 s"), "{e:?}");
+        assert_eq!((c.time(), c.state()), (1000.0, FmiState::StepComplete));
+    }
+
+    #[test]
+    fn a_discarded_step_keeps_the_time_reached_and_a_failed_one_is_an_error() {
+        let mut c = stepping(10.0);
+        c.set_real(&[t::U], &[60.0]).unwrap();
+        let e = c.do_step(10.0, 1.0).unwrap_err();
+        assert_eq!(e.status, Status::Discard);
+        assert_eq!(c.state(), FmiState::StepFailed);
+        assert_eq!(c.time(), 10.5);
+        assert_eq!(c.real_status(StatusKind::LastSuccessfulTime), Ok(10.5));
+        // Half the step: x = 0.25 + 60 * 0.5.
+        assert_eq!(real(&mut c, t::Z), 30.25);
+
+        let mut c = stepping(10.0);
+        c.set_real(&[t::U], &[-60.0]).unwrap();
+        let e = c.do_step(10.0, 1.0).unwrap_err();
+        assert_eq!(e.status, Status::Error);
+        assert_eq!(c.state(), FmiState::Error);
+        assert_eq!(c.time(), 10.0);
+    }
+
+    #[test]
+    fn only_the_standards_status_kinds_of_each_type_are_answered() {
+        let c = stepping(4.0);
+        assert_eq!(c.real_status(StatusKind::LastSuccessfulTime), Ok(4.0));
+        assert_eq!(c.boolean_status(StatusKind::Terminated), Ok(false));
+        for kind in [
+            StatusKind::DoStepStatus,
+            StatusKind::PendingStatus,
+            StatusKind::Terminated,
+        ] {
+            assert_eq!(c.real_status(kind).unwrap_err().status, Status::Discard);
+        }
+        for kind in [
+            StatusKind::DoStepStatus,
+            StatusKind::PendingStatus,
+            StatusKind::LastSuccessfulTime,
+        ] {
+            assert_eq!(c.boolean_status(kind).unwrap_err().status, Status::Discard);
+        }
+    }
+
+    #[test]
+    #[cfg(all(
+        target_os = "linux",
+        any(target_arch = "x86_64", target_arch = "aarch64")
+    ))]
+    fn life_cycle_events_are_logged_under_log_events() {
+        use crate::fmi::logger::{Logger, tests::capturing};
+        use crate::fmi::model::InstantiationContext;
+        let (callback, environment, log) = capturing();
+        let logger = Logger::new(
+            Some(callback),
+            environment,
+            "m",
+            true,
+            t::INFO.log_categories,
+        );
+        let context = InstantiationContext { resource_dir: None };
+        let mut c = super::Component::new::<t::PointMass>(logger, &context).unwrap();
+        c.setup_experiment(None, 1.0, Some(2.0)).unwrap();
+        let got = log.messages();
+        assert_eq!(got.len(), 1, "{got:?}");
+        let (status, _, category, message) = &got[0];
+        assert_eq!(
+            (*status, category.as_str()),
+            (abi::fmi2OK as i32, "logEvents")
+        );
+        assert_eq!(message, "fmi2SetupExperiment: start 1, stop Some(2.0)");
     }
 }

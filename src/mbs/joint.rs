@@ -255,3 +255,270 @@ impl Joint {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! Every joint's rows against finite differences of its own Φ along a motion of both
+    //! bodies at constant global velocities (v, ω): there dΦ/dt = J (v, ω) − ν and, the
+    //! velocity variables not changing, d²Φ/dt² = −γ (from J v̇ = γ and
+    //! Φ̈ = J v̇ + J̇ v + Φ_tt = 0). The angle driver is not among them: it is meant on a
+    //! revolute joint's axis, and the driven slider-crank of `tests/mbs_pendulum.rs` runs it.
+    use super::*;
+    use crate::mbs::body::{BodyRef, BodyState, BodyStates};
+    use crate::mbs::signal::TimeFunction;
+    use nalgebra::{Matrix3, UnitQuaternion};
+
+    fn frame(angles: [f64; 3]) -> Matrix3<f64> {
+        UnitQuaternion::from_euler_angles(angles[0], angles[1], angles[2])
+            .to_rotation_matrix()
+            .into_inner()
+    }
+
+    /// Two moving bodies at a general pose, t seconds along their constant-velocity motion.
+    fn states_at(t: f64) -> BodyStates {
+        let body = |p: [f64; 3], angles: [f64; 3], v: [f64; 3], w: [f64; 3]| {
+            let (v, w) = (Vector3::from(v), Vector3::from(w));
+            let q = UnitQuaternion::from_scaled_axis(w * t)
+                * UnitQuaternion::from_euler_angles(angles[0], angles[1], angles[2]);
+            BodyState::new(Vector3::from(p) + v * t, q, v, w)
+        };
+        BodyStates::new(vec![
+            body(
+                [0.1, -0.2, 0.3],
+                [0.3, -0.2, 0.5],
+                [0.4, -0.1, 0.2],
+                [0.7, 0.2, -0.5],
+            ),
+            body(
+                [0.5, 0.1, -0.1],
+                [-0.4, 0.6, 0.1],
+                [-0.3, 0.5, 0.1],
+                [-0.2, 0.9, 0.4],
+            ),
+        ])
+    }
+
+    fn joint(kind: JointKind) -> Joint {
+        Joint {
+            name: "j".to_string(),
+            kind,
+            marker1: Marker {
+                body: BodyRef::Body(0),
+                point: Vector3::new(0.2, -0.1, 0.15),
+                frame: frame([0.2, 0.1, -0.3]),
+            },
+            marker2: Marker {
+                body: BodyRef::Body(1),
+                point: Vector3::new(-0.1, 0.25, 0.05),
+                frame: frame([-0.1, 0.4, 0.2]),
+            },
+        }
+    }
+
+    /// The rows at time t of the motion (the bodies' and, for drivers, the signal's).
+    fn rows_at(j: &Joint, t: f64) -> Vec<Row> {
+        let mut rows = vec![Row::default(); j.kind.equations()];
+        j.evaluate(&states_at(t), t, &Inputs::default(), &mut rows);
+        rows
+    }
+
+    #[test]
+    fn jacobians_and_acceleration_terms_match_finite_differences() {
+        let kinds = [
+            JointKind::Spherical,
+            JointKind::Revolute,
+            JointKind::Cylindrical,
+            JointKind::Prismatic,
+            JointKind::Universal,
+            JointKind::Distance { length: 0.7 },
+            JointKind::Fixed,
+            JointKind::PointDriver {
+                direction: Vector3::new(0.6, 0.0, 0.8),
+                signal: Signal::Function(TimeFunction::Polynomial(vec![0.1, 0.3, -0.2])),
+            },
+        ];
+        let s = states_at(0.0);
+        let (b1, b2) = (s.body(0), s.body(1));
+        let h = 1e-4;
+        for kind in kinds {
+            let j = joint(kind);
+            let (minus, now, plus) = (rows_at(&j, -h), rows_at(&j, 0.0), rows_at(&j, h));
+            for (r, row) in now.iter().enumerate() {
+                let rate = row.jac1[0].dot(&b1.velocity())
+                    + row.jac1[1].dot(&b1.angular_velocity())
+                    + row.jac2[0].dot(&b2.velocity())
+                    + row.jac2[1].dot(&b2.angular_velocity())
+                    - row.nu;
+                let fd_rate = (plus[r].phi - minus[r].phi) / (2.0 * h);
+                let fd_accel = (plus[r].phi - 2.0 * row.phi + minus[r].phi) / (h * h);
+                let what = format!("{:?} row {r}", j.kind);
+                assert!((rate - fd_rate).abs() < 1e-7, "{what}: {rate} vs {fd_rate}");
+                let accel = -row.gamma;
+                assert!(
+                    (accel - fd_accel).abs() < 1e-5,
+                    "{what}: {accel} vs {fd_accel}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn constraint_values_are_the_primitives_of_each_joint() {
+        // From the marker positions and frames: d = p2 − p1, axes x, y, z of each marker.
+        let s = states_at(0.0);
+        let j = joint(JointKind::Spherical);
+        let d = s.marker_position(&j.marker2) - s.marker_position(&j.marker1);
+        let (f1, f2) = (s.marker_frame(&j.marker1), s.marker_frame(&j.marker2));
+        let a1 = |k: usize| -> Vector3<f64> { f1.column(k).into() };
+        let a2 = |k: usize| -> Vector3<f64> { f2.column(k).into() };
+        let (x, y, z) = (0, 1, 2);
+        let cases = [
+            (JointKind::Spherical, vec![d.x, d.y, d.z]),
+            (
+                JointKind::Revolute,
+                vec![d.x, d.y, d.z, a1(x).dot(&a2(z)), a1(y).dot(&a2(z))],
+            ),
+            (
+                JointKind::Cylindrical,
+                vec![
+                    a1(x).dot(&d),
+                    a1(y).dot(&d),
+                    a1(x).dot(&a2(z)),
+                    a1(y).dot(&a2(z)),
+                ],
+            ),
+            (
+                JointKind::Prismatic,
+                vec![
+                    a1(x).dot(&d),
+                    a1(y).dot(&d),
+                    a1(x).dot(&a2(z)),
+                    a1(y).dot(&a2(z)),
+                    a1(x).dot(&a2(y)),
+                ],
+            ),
+            (JointKind::Universal, vec![d.x, d.y, d.z, a1(z).dot(&a2(x))]),
+            (
+                JointKind::Distance { length: 0.7 },
+                vec![(d.norm_squared() - 0.49) / 1.4],
+            ),
+            (
+                JointKind::Fixed,
+                vec![
+                    d.x,
+                    d.y,
+                    d.z,
+                    a1(x).dot(&a2(y)),
+                    a1(y).dot(&a2(z)),
+                    a1(z).dot(&a2(x)),
+                ],
+            ),
+            (
+                JointKind::PointDriver {
+                    direction: Vector3::new(0.6, 0.0, 0.8),
+                    signal: Signal::Function(TimeFunction::Constant(0.25)),
+                },
+                vec![0.6 * d.x + 0.8 * d.z - 0.25],
+            ),
+        ];
+        for (kind, expected) in cases {
+            let j = joint(kind);
+            let phi: Vec<f64> = rows_at(&j, 0.0).iter().map(|r| r.phi).collect();
+            assert_eq!(phi.len(), expected.len(), "{:?}", j.kind);
+            for (got, want) in phi.iter().zip(&expected) {
+                assert!(
+                    (got - want).abs() < 1e-14,
+                    "{:?}: {phi:?} vs {expected:?}",
+                    j.kind
+                );
+            }
+            assert!(
+                expected.iter().all(|v| v.abs() > 1e-3),
+                "a general pose: {expected:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn angles_wrap_into_minus_pi_to_pi() {
+        use std::f64::consts::PI;
+        // Hand values: a turn more or less is the same angle; π itself maps to −π.
+        let cases = [
+            (0.5, 0.5),
+            (1.5 * PI, -0.5 * PI),
+            (-1.5 * PI, 0.5 * PI),
+            (2.0 * PI + 0.1, 0.1),
+            (PI, -PI),
+        ];
+        for (a, wrapped) in cases {
+            assert!(
+                (wrap_angle(a) - wrapped).abs() < 1e-12,
+                "{a}: {}",
+                wrap_angle(a)
+            );
+        }
+    }
+
+    #[test]
+    fn the_angle_driver_follows_its_signal_about_the_common_axis() {
+        // Both bodies turn about the global z axis, the markers' common axis: the relative
+        // angle is θ2 − θ1 = 1.1 − 0.3 at t = 0 and changes at ω2 − ω1 = −1.1 rad/s.
+        let states = |t: f64| {
+            let body = |theta: f64, w: f64| {
+                let q = UnitQuaternion::from_euler_angles(0.0, 0.0, theta + w * t);
+                BodyState::new(
+                    Vector3::zeros(),
+                    q,
+                    Vector3::zeros(),
+                    Vector3::new(0.0, 0.0, w),
+                )
+            };
+            BodyStates::new(vec![body(0.3, 0.7), body(1.1, -0.4)])
+        };
+        let marker = |i| Marker {
+            body: BodyRef::Body(i),
+            point: Vector3::zeros(),
+            frame: Matrix3::identity(),
+        };
+        let j = Joint {
+            name: "drive".to_string(),
+            kind: JointKind::AngleDriver {
+                signal: Signal::Function(TimeFunction::Polynomial(vec![0.2, 0.1, 0.05])),
+            },
+            marker1: marker(0),
+            marker2: marker(1),
+        };
+        let row_at = |t: f64| {
+            let mut rows = [Row::default()];
+            j.evaluate(&states(t), t, &Inputs::default(), &mut rows);
+            rows[0]
+        };
+        let row = row_at(0.0);
+        // Φ = (θ2 − θ1) − f(0); ν = f'(0) = 0.1; γ = f''(0) = 0.1 (ω1 along the axis).
+        assert!((row.phi - (0.8 - 0.2)).abs() < 1e-12, "{row:?}");
+        assert_eq!((row.nu, row.gamma), (0.1, 0.1));
+        let rate = row.jac1[1].z * 0.7 + row.jac2[1].z * -0.4 - row.nu;
+        let h = 1e-4;
+        let fd = (row_at(h).phi - row_at(-h).phi) / (2.0 * h);
+        assert!(
+            (rate - fd).abs() < 1e-8 && (rate - (-1.1 - 0.1)).abs() < 1e-12,
+            "{rate} {fd}"
+        );
+    }
+
+    #[test]
+    fn each_joint_has_the_documented_number_of_equations() {
+        let counts = [
+            (JointKind::Spherical, 3),
+            (JointKind::Revolute, 5),
+            (JointKind::Cylindrical, 4),
+            (JointKind::Prismatic, 5),
+            (JointKind::Universal, 4),
+            (JointKind::Distance { length: 1.0 }, 1),
+            (JointKind::Fixed, 6),
+        ];
+        for (kind, n) in counts {
+            assert_eq!(kind.equations(), n, "{kind:?}");
+        }
+    }
+}
