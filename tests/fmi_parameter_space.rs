@@ -81,10 +81,13 @@ const CAR_SPRINGS: [&str; CORNER_PARAMETERS] = [
 
 /// The largest |branch output| (suspension travel, coil-over rattle) of a static equilibrium on
 /// the nominal assembly branch [m]: the quarter car promises ±0.3 m (at +0.333 m its linkage
-/// reaches the dead point where the other branch begins).
+/// reaches the dead point where the other branch begins), the full cars, whose corners are the
+/// same linkage, ±0.16 m of coil-over length (the quarter car's coil-over is 0.163 m shorter
+/// at +0.27 m of travel, 0.158 m longer at −0.22 m).
 fn branch_limit(model: &str) -> f64 {
     match model {
         "DoubleWishbone" => 0.3,
+        "CarPlant" | "SemiActiveCar" => 0.16,
         _ => f64::INFINITY,
     }
 }
@@ -216,6 +219,8 @@ struct Tally {
     unnamed: Vec<String>,
     off_branch: Vec<String>,
     largest_branch: f64,
+    /// One message of each cause, printed with the summary.
+    examples: BTreeMap<&'static str, String>,
 }
 
 fn list(m: &BTreeMap<&str, usize>) -> String {
@@ -297,6 +302,7 @@ fn sweep(fmu: &Fmu, threads: usize) -> (String, Option<String>) {
                     &mut tally.stopped
                 };
                 *into.entry(c).or_insert(0) += 1;
+                tally.examples.entry(c).or_insert_with(|| message.clone());
             }
         }
     }
@@ -354,6 +360,9 @@ fn sweep(fmu: &Fmu, threads: usize) -> (String, Option<String>) {
         "{model}: corners of {names:?}; largest |branch output| of a completed design {:.4} m",
         tally.largest_branch
     );
+    for (c, message) in &tally.examples {
+        eprintln!("{model}: {c}, e.g. {message:?}");
+    }
     let mut failures = Vec::new();
     if !tally.unnamed.is_empty() {
         failures.push(format!(

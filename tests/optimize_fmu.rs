@@ -139,7 +139,7 @@ fn a_design_that_cannot_be_assembled_is_penalised_not_fatal() {
     );
     for r in &failed {
         assert!(
-            r.outcome.message.contains("no static equilibrium"),
+            r.outcome.message.contains("static equilibrium"),
             "{}",
             r.outcome.message
         );

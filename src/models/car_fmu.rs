@@ -395,6 +395,7 @@ impl CarFmu {
         } else {
             self.road().map(RoadSource::Generator)
         };
+        let source = source.map_err(|e| format!("the road cannot be generated: {e}"));
         let result = source.and_then(|source| {
             let structure = key.structure;
             let values = self.values.paths();
@@ -406,7 +407,8 @@ impl CarFmu {
                 self.start_time,
                 self.values.max_step,
                 &self.values.inputs,
-            )?;
+            )
+            .map_err(|e| format!("the car cannot be built for these parameters: {e}"))?;
             if let Some(c) = self.controller(&rig.car().corner_geometry()) {
                 rig.set_controller(c);
                 rig.refresh(&self.values.inputs);
@@ -420,7 +422,7 @@ impl CarFmu {
             }
             Err(e) => {
                 self.rig = None;
-                self.build_error = Some(format!("no static equilibrium for these parameters: {e}"));
+                self.build_error = Some(e);
             }
         }
     }

@@ -127,7 +127,9 @@ impl DoubleWishbone {
             Err(e) => {
                 self.car = None;
                 self.outputs = None;
-                self.build_error = Some(format!("no static equilibrium for these parameters: {e}"));
+                self.build_error = Some(format!(
+                    "the quarter car cannot be built for these parameters: {e}"
+                ));
             }
         }
         self.built_with = Some(key);

@@ -25,6 +25,21 @@ use std::sync::Arc;
 pub const MECHANISM: &str = include_str!("../../mechanisms/full_car.json");
 /// The corners, in signal order.
 pub const CORNERS: [&str; 4] = ["FL", "FR", "RL", "RR"];
+/// The largest |coil-over length − design length| of a static equilibrium [m]: each corner is
+/// the quarter car's linkage, whose ±0.3 m of wheel travel (at +0.333 m it reaches its dead
+/// point) move the coil-over by about −0.16 m (bump, at +0.27 m of travel) and +0.16 m (rebound,
+/// at −0.22 m).
+pub const MAX_STATIC_RATTLE: f64 = 0.16;
+
+/// The length S1-S4 of the coil-over whose damper is force `damper` (NaN if it is none).
+fn coil_over_length(system: &System, damper: usize) -> f64 {
+    system
+        .element::<CvsaDamperElement>(damper)
+        .map_or(f64::NAN, |d| {
+            d.reading(&system.context(), system.element_state(damper).continuous)
+                .length
+        })
+}
 
 /// What changes the car's structure (which states its dampers own).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,17 +125,22 @@ pub fn mechanism(structure: &CarStructure) -> Result<MechanismFile, FileError> {
 
 impl Car {
     /// Builds the car with the numeric parameters `values` (paths and values), the road heights
-    /// `road` (held constant) and brings it to its static equilibrium.
+    /// `road` (held constant) and brings it to its static equilibrium: first that of the
+    /// mechanism file's design, then, by continuation, that of `values` on the same assembly
+    /// branch ([`System::continue_equilibrium`]), every coil-over within
+    /// [`MAX_STATIC_RATTLE`] of its design length on the way; a design that leaves it, or whose
+    /// equilibrium the branch does not reach, is an error naming the cause.
     pub fn build(
         structure: &CarStructure,
         values: &[(&str, f64)],
         road: [f64; 4],
     ) -> Result<Self, FileError> {
         let file = mechanism(structure)?;
-        let mut system = System::new(file.build_model_with(&super::extensions())?)?;
-        for &(path, value) in values {
-            system.set_parameter_path(path, value)?;
-        }
+        let system = System::new(file.build_model_with(&super::extensions())?)?;
+        let targets = values
+            .iter()
+            .map(|&(path, value)| Ok((system.parameter(path)?, path, value)))
+            .collect::<Result<Vec<_>, MbsError>>()?;
         let chassis = system
             .body_index("chassis")
             .ok_or_else(|| missing("a body \"chassis\""))?;
@@ -172,6 +192,22 @@ impl Car {
             car.set_road_hold(k, z, 0.0, 0.0);
         }
         car.system.static_equilibrium()?;
+        let coil_overs: [(usize, f64); 4] =
+            std::array::from_fn(|k| (car.corners[k].damper, car.corners[k].design_length));
+        car.system.continue_equilibrium(&targets, |system| {
+            for (corner, &(damper, design_length)) in CORNERS.iter().zip(&coil_overs) {
+                let rattle = coil_over_length(system, damper) - design_length;
+                if rattle.abs() > MAX_STATIC_RATTLE {
+                    return Err(format!(
+                        "the static equilibrium puts the {corner} coil-over {rattle:.3} m from \
+                         its design length, beyond the suspension travel: the corner's linkage \
+                         carries the car through ±{MAX_STATIC_RATTLE} m of coil-over travel (the \
+                         spring cannot carry the corner load within it)"
+                    ));
+                }
+            }
+            Ok(())
+        })?;
         car.static_loads = car.signals().f_tyre;
         Ok(car)
     }

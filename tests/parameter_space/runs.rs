@@ -106,8 +106,14 @@ pub fn run(fmu: &Fmu, vars: &[ScalarVariable], design: &Design) -> Run {
     end(Outcome::Completed { outputs, branch })
 }
 
-/// The causes a failure's message may name, for the summary: the first whose words it holds.
+/// The causes a failure's message may name, for the summary: the first whose words it holds
+/// (the models name the cause in words: the log is all a host sees of it).
 const CAUSES: &[(&str, &[&str])] = &[
+    (
+        "road longer than the generator's limit",
+        &["samples per wheel"],
+    ),
+    ("no valve current range", &["current_min"]),
     (
         "equilibrium beyond the suspension travel",
         &["suspension travel"],
@@ -123,11 +129,6 @@ const CAUSES: &[(&str, &[&str])] = &[
     (
         "tyre lift-off beyond the model's range",
         &["lift-off", "liftoff"],
-    ),
-    ("no valve current range", &["current_min"]),
-    (
-        "road longer than the generator's limit",
-        &["samples per wheel"],
     ),
     (
         "step did not converge",

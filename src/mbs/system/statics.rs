@@ -151,45 +151,56 @@ impl System {
     /// K = −∂(h − Φ_qᵀλ)/∂q (position perturbations: translations and global rotation vectors) and
     /// C = −∂h/∂v.
     pub fn tangent_matrices(&mut self, lambda: &DVector<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+        (self.tangent(lambda, false), self.tangent(lambda, true))
+    }
+
+    /// One tangent matrix by central differences of the force residual: K with respect to the
+    /// positions (`velocity` false) or C with respect to the velocities (true).
+    fn tangent(&mut self, lambda: &DVector<f64>, velocity: bool) -> DMatrix<f64> {
+        const EPS: f64 = 1e-6;
         let n6 = 6 * self.bodies.len();
         let saved: Vec<BodyState> = self.state.bodies.as_slice().to_vec();
-        let mut k = DMatrix::zeros(n6, n6);
-        let mut c = DMatrix::zeros(n6, n6);
+        let mut matrix = DMatrix::zeros(n6, n6);
         for col in 0..n6 {
             let (body, dof) = (col / 6, col % 6);
-            let eps = 1e-6;
-            for (matrix, velocity) in [(&mut k, false), (&mut c, true)] {
-                let eval = |sign: f64, sys: &mut Self| {
+            let eval = |sign: f64, sys: &mut Self| {
+                if velocity {
+                    let s = sys.state.bodies.body_mut(body);
+                    let mut v = [s.velocity(), s.angular_velocity()];
+                    v[dof / 3][dof % 3] += sign * EPS;
+                    s.set_velocity(v[0]);
+                    s.set_angular_velocity(v[1]);
+                } else {
                     let mut delta = DVector::zeros(n6);
-                    delta[col] = sign * eps;
-                    if velocity {
-                        let s = sys.state.bodies.body_mut(body);
-                        let mut v = [s.velocity(), s.angular_velocity()];
-                        v[dof / 3][dof % 3] += sign * eps;
-                        s.set_velocity(v[0]);
-                        s.set_angular_velocity(v[1]);
-                    } else {
-                        sys.displace_all(&delta);
-                    }
-                    let r = sys.force_residual(lambda);
-                    for (i, s) in saved.iter().enumerate() {
-                        *sys.state.bodies.body_mut(i) = *s;
-                    }
-                    r
-                };
-                let plus = eval(1.0, self);
-                let minus = eval(-1.0, self);
-                matrix.set_column(col, &(-(plus - minus) / (2.0 * eps)));
-            }
+                    delta[col] = sign * EPS;
+                    sys.displace_all(&delta);
+                }
+                let r = sys.force_residual(lambda);
+                for (i, s) in saved.iter().enumerate() {
+                    *sys.state.bodies.body_mut(i) = *s;
+                }
+                r
+            };
+            let plus = eval(1.0, self);
+            let minus = eval(-1.0, self);
+            matrix.set_column(col, &(-(plus - minus) / (2.0 * EPS)));
         }
-        (k, c)
+        matrix
     }
 
     /// Static equilibrium at the current time: zero velocities, h(q) − Φ_qᵀ λ = 0 and Φ(q) = 0, by
     /// Newton with a finite-difference tangent and minimum-norm (pseudo-inverse) corrections, so
     /// neutral directions and redundant constraints are harmless. Leaves λ and accelerations current.
+    ///
+    /// Converged when |Φ| < 1e-11 and every force residual lies below 1e-11 of ten times the
+    /// total weight or, where it is larger, below the rounding floor of the stiffest element:
+    /// 64 ε times its stiffness (the tangent's largest diagonal entry) times the mechanism's
+    /// reach (a position error of about 1e-14 m; a 47 MN/m tyre under 1.5 kg bodies cannot do
+    /// better than 2.7e-11 of the weight). A Newton iteration that makes the residual a million
+    /// times the first one ends the solve at once (it diverges).
     pub fn static_equilibrium(&mut self) -> Result<(), MbsError> {
         const MAX_ITERATIONS: usize = 50;
+        const DIVERGED: f64 = 1e6;
         self.assemble()?;
         let n = self.bodies.len();
         for i in 0..n {
@@ -202,22 +213,38 @@ impl System {
         let mut lambda = DVector::from_column_slice(&self.ws.lambda);
         let (n6, nc) = (6 * n, self.ws.rows.len());
         let scale = self.bodies.iter().map(|b| b.mass).sum::<f64>().max(1.0) * 10.0;
+        let reach = self
+            .state
+            .bodies
+            .as_slice()
+            .iter()
+            .map(|b| b.position().norm())
+            .fold(1.0, f64::max);
+        let mut force_tolerance = 1e-11 * scale;
+        let mut first = f64::INFINITY;
         let mut residual = f64::INFINITY;
+        let mut iterations = 0;
         for iteration in 0..=MAX_ITERATIONS {
+            iterations = iteration;
             let r1 = self.force_residual(&lambda);
             let phi = self.constraint_vector();
             residual = (r1.amax() / scale).max(phi.amax());
-            if residual < 1e-11 {
+            if r1.amax() < force_tolerance && phi.amax() < 1e-11 {
                 self.project()?;
                 self.settle_elements();
                 self.evaluate_dynamics();
                 return Ok(());
             }
-            if iteration == MAX_ITERATIONS || !residual.is_finite() {
+            if iteration == 0 {
+                first = residual;
+            }
+            if iteration == MAX_ITERATIONS || !(residual < DIVERGED * first) {
                 break;
             }
             let jac = self.constraint_jacobian();
-            let (k, _) = self.tangent_matrices(&lambda);
+            let k = self.tangent(&lambda, false);
+            let stiffest = k.diagonal().amax();
+            force_tolerance = force_tolerance.max(64.0 * f64::EPSILON * stiffest * reach);
             let mut a = DMatrix::zeros(n6 + nc, n6 + nc);
             a.view_mut((0, 0), (n6, n6)).copy_from(&k);
             a.view_mut((0, n6), (n6, nc)).copy_from(&jac.transpose());
@@ -238,7 +265,7 @@ impl System {
         }
         Err(MbsError::EquilibriumFailed {
             residual,
-            iterations: MAX_ITERATIONS,
+            iterations,
         })
     }
 }
