@@ -14,6 +14,10 @@ const MAX_ROTATION: f64 = 0.5;
 const MIN_STEP: f64 = 1.0 / 4096.0;
 /// At most this many equilibrium solves.
 const MAX_SOLVES: usize = 400;
+/// At most this many Newton iterations per step: a step starts from the last equilibrium and
+/// converges in a few quadratic iterations or not at all (then the step is halved; a full
+/// 50-iteration solve of every failed step made the stalled continuations cost seconds).
+const STEP_ITERATIONS: usize = 12;
 
 /// The value of a parameter at fraction `s` of the way from `from` to `to`.
 fn along(from: f64, to: f64, s: f64) -> f64 {
@@ -77,23 +81,25 @@ impl System {
             for &(p, _, from, to) in &path {
                 self.set_parameter(p, along(from, to, next))?;
             }
-            let outcome = self.static_equilibrium().and_then(|()| {
-                let turned = self
-                    .state
-                    .bodies
-                    .as_slice()
-                    .iter()
-                    .zip(&rotations)
-                    .map(|(b, r)| rotation_angle(r, b.rotation()))
-                    .fold(0.0, f64::max);
-                if turned <= MAX_ROTATION {
-                    Ok(())
-                } else {
-                    Err(MbsError::InvalidModel {
-                        reason: format!("a body turned by {turned:.3} rad in one step"),
-                    })
-                }
-            });
+            let outcome = self
+                .static_equilibrium_within(STEP_ITERATIONS)
+                .and_then(|()| {
+                    let turned = self
+                        .state
+                        .bodies
+                        .as_slice()
+                        .iter()
+                        .zip(&rotations)
+                        .map(|(b, r)| rotation_angle(r, b.rotation()))
+                        .fold(0.0, f64::max);
+                    if turned <= MAX_ROTATION {
+                        Ok(())
+                    } else {
+                        Err(MbsError::InvalidModel {
+                            reason: format!("a body turned by {turned:.3} rad in one step"),
+                        })
+                    }
+                });
             if outcome.is_ok()
                 && let Err(reason) = admissible(self)
             {

@@ -199,7 +199,14 @@ impl System {
     /// better than 2.7e-11 of the weight). A Newton iteration that makes the residual a million
     /// times the first one ends the solve at once (it diverges).
     pub fn static_equilibrium(&mut self) -> Result<(), MbsError> {
-        const MAX_ITERATIONS: usize = 50;
+        self.static_equilibrium_within(50)
+    }
+
+    /// [`Self::static_equilibrium`] with at most `max_iterations` Newton iterations.
+    pub(super) fn static_equilibrium_within(
+        &mut self,
+        max_iterations: usize,
+    ) -> Result<(), MbsError> {
         const DIVERGED: f64 = 1e6;
         self.assemble()?;
         let n = self.bodies.len();
@@ -224,7 +231,7 @@ impl System {
         let mut first = f64::INFINITY;
         let mut residual = f64::INFINITY;
         let mut iterations = 0;
-        for iteration in 0..=MAX_ITERATIONS {
+        for iteration in 0..=max_iterations {
             iterations = iteration;
             let r1 = self.force_residual(&lambda);
             let phi = self.constraint_vector();
@@ -238,7 +245,8 @@ impl System {
             if iteration == 0 {
                 first = residual;
             }
-            if iteration == MAX_ITERATIONS || !(residual < DIVERGED * first) {
+            if iteration == max_iterations || !residual.is_finite() || residual >= DIVERGED * first
+            {
                 break;
             }
             let jac = self.constraint_jacobian();
