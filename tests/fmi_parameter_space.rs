@@ -4,7 +4,7 @@
 //! run must end either with finite outputs on the nominal assembly branch or with
 //! fmi2Error/fmi2Discard and a logged reason naming one of the known causes; the steps of no
 //! run may take more than ten times the default run of its model configuration, nor its
-//! initialization more than that or [`INITIALIZATION_CEILING`].
+//! initialization more than that (or, where it generates a road, [`INITIALIZATION_CEILING`]).
 //!
 //! The five most influential parameters come from a one-at-a-time screening (each parameter
 //! from its start value to each bound, the whole default experiment), run here for every FMU
@@ -40,27 +40,26 @@ use suspension_fmu_host::Fmu;
 const CORNER_PARAMETERS: usize = 5;
 const DESIGNS: usize = 500;
 /// The hypercube designs in CI where 500 do not fit the test's share of the CI budget (about
-/// 5 min on 2 cores): a quarter-car design far from the nominal one spends up to a second of
-/// computing in its static-equilibrium continuation, the ISO road about 0.2 ms per step with
-/// its 1000 harmonics (2 s per 12 s run, 10 s with 5000), the full car about 1 s per 12 s run
-/// (10 s with the hydraulic dampers). `PARAMETER_ALL=1` runs 500 for these too
-/// (docs/reliability.md).
+/// 5 min on 2 cores): the ISO road costs about 0.2 ms per step with its 1000 harmonics (2 s
+/// per 12 s run, 10 s with 5000; 500 FourPosterRoad designs took 146 s of computing), a full
+/// car about 1 s per 12 s run with the map dampers, 3 to 10 s with the hydraulic ones.
+/// `PARAMETER_ALL=1` runs 500 for these too (docs/reliability.md).
 const DESIGNS_CI: &[(&str, usize)] = &[
-    ("DoubleWishbone", 100),
-    ("FourPosterRoad", 30),
-    ("CarPlant", 8),
-    ("SemiActiveCar", 8),
+    ("FourPosterRoad", 60),
+    ("CarPlant", 16),
+    ("SemiActiveCar", 16),
 ];
 /// The steps of no design may take more than this many times the default run of its
 /// configuration (the model's switches at the design's values, every other parameter at its
 /// start value).
 const TIME_BOUND: f64 = 10.0;
-/// Nor may its initialization take more than that or, where it does, this many seconds: the
-/// quarter car's static equilibrium by continuation from the nominal design (at most 400
-/// Newton solves of at most 50 iterations each, every iteration a finite-difference tangent)
-/// takes up to about 2 s for a design far from the nominal one, the white-noise road of the
-/// longest run (10^6 samples per wheel) about 0.5 s (docs/reliability.md).
+/// Nor may its initialization take more than that, except where it generates a road: there it
+/// may take up to this many seconds, the white-noise road of the longest run the road
+/// parameters allow (10^6 samples per wheel, generated whole at initialization however short
+/// the experiment) taking about 0.5 s on an idle machine (docs/reliability.md).
 const INITIALIZATION_CEILING: f64 = 5.0;
+/// The FMUs that generate a road at initialization.
+const ROAD_GENERATORS: &[&str] = &["FourPosterRoad", "CarPlant", "SemiActiveCar"];
 /// Repetitions of a timing (the fastest counts: one run can meet a busy machine).
 const REPEATS: usize = 3;
 
@@ -385,9 +384,14 @@ fn sweep(fmu: &Fmu, threads: usize) -> (String, Option<String>) {
             default_run(&all[slow_steps])
         ));
     }
-    if init_time > (TIME_BOUND * default_run(&all[slow_init])).max(INITIALIZATION_CEILING) {
+    let ceiling = if ROAD_GENERATORS.contains(&model.as_str()) {
+        INITIALIZATION_CEILING
+    } else {
+        0.0
+    };
+    if init_time > (TIME_BOUND * default_run(&all[slow_init])).max(ceiling) {
         failures.push(format!(
-            "the initialization of design {:?} takes {init_time:.3} s, more than {TIME_BOUND} x the default run of its configuration ({:.3} s) and {INITIALIZATION_CEILING} s",
+            "the initialization of design {:?} takes {init_time:.3} s, more than {TIME_BOUND} x the default run of its configuration ({:.3} s) and {ceiling} s",
             all[slow_init],
             default_run(&all[slow_init])
         ));

@@ -15,9 +15,11 @@ const MIN_STEP: f64 = 1.0 / 4096.0;
 /// At most this many equilibrium solves.
 const MAX_SOLVES: usize = 400;
 /// At most this many Newton iterations per step: a step starts from the last equilibrium and
-/// converges in a few quadratic iterations or not at all (then the step is halved; a full
-/// 50-iteration solve of every failed step made the stalled continuations cost seconds).
-const STEP_ITERATIONS: usize = 12;
+/// converges in a few quadratic iterations or, mostly, not at all (then the step is halved). A
+/// full 50-iteration solve of every failed step made stalled continuations cost seconds; 20
+/// keep all but 6 of the 187 quarter-car designs of 532 that 50 complete, at 70 % of the cost
+/// (12 kept 175).
+const STEP_ITERATIONS: usize = 20;
 
 /// The value of a parameter at fraction `s` of the way from `from` to `to`.
 fn along(from: f64, to: f64, s: f64) -> f64 {
