@@ -81,12 +81,12 @@ const CAR_SPRINGS: [&str; CORNER_PARAMETERS] = [
 /// The largest |branch output| (suspension travel, coil-over rattle) of a static equilibrium on
 /// the nominal assembly branch [m]: the quarter car promises ±0.3 m (at +0.333 m its linkage
 /// reaches the dead point where the other branch begins), the full cars, whose corners are the
-/// same linkage, ±0.16 m of coil-over length (the quarter car's coil-over is 0.163 m shorter
-/// at +0.27 m of travel, 0.158 m longer at −0.22 m).
+/// same linkage, ±0.15 m of coil-over length (the quarter car's coil-over is 0.163 m shorter
+/// at +0.27 m of travel, 0.158 m longer at −0.22 m, near its rebound dead point).
 fn branch_limit(model: &str) -> f64 {
     match model {
         "DoubleWishbone" => 0.3,
-        "CarPlant" | "SemiActiveCar" => 0.16,
+        "CarPlant" | "SemiActiveCar" => 0.15,
         _ => f64::INFINITY,
     }
 }

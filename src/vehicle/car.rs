@@ -26,10 +26,11 @@ pub const MECHANISM: &str = include_str!("../../mechanisms/full_car.json");
 /// The corners, in signal order.
 pub const CORNERS: [&str; 4] = ["FL", "FR", "RL", "RR"];
 /// The largest |coil-over length − design length| of a static equilibrium [m]: each corner is
-/// the quarter car's linkage, whose ±0.3 m of wheel travel (at +0.333 m it reaches its dead
-/// point) move the coil-over by about −0.16 m (bump, at +0.27 m of travel) and +0.16 m (rebound,
-/// at −0.22 m).
-pub const MAX_STATIC_RATTLE: f64 = 0.16;
+/// the quarter car's linkage, which moves its coil-over by −0.163 m at +0.27 m of wheel travel
+/// (bump) and +0.158 m at −0.22 m (rebound), where it nears its rebound dead point: a design
+/// whose springs push the wheel further rests at about +0.159 m with the arms, not the spring,
+/// carrying the load.
+pub const MAX_STATIC_RATTLE: f64 = 0.15;
 
 /// The length S1-S4 of the coil-over whose damper is force `damper` (NaN if it is none).
 fn coil_over_length(system: &System, damper: usize) -> f64 {
