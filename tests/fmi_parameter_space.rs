@@ -4,7 +4,8 @@
 //! run must end either with finite outputs on the nominal assembly branch or with
 //! fmi2Error/fmi2Discard and a logged reason naming one of the known causes; the steps of no
 //! run may take more than ten times the default run of its model configuration, nor its
-//! initialization more than that (or, where it generates a road, [`INITIALIZATION_CEILING`]).
+//! initialization more than that (or, where it generates a road or continues the static
+//! equilibrium, [`INITIALIZATION_CEILING`]).
 //!
 //! The five most influential parameters come from a one-at-a-time screening (each parameter
 //! from its start value to each bound, the whole default experiment), run here for every FMU
@@ -45,6 +46,7 @@ const DESIGNS: usize = 500;
 /// car about 1 s per 12 s run with the map dampers, 3 to 10 s with the hydraulic ones.
 /// `PARAMETER_ALL=1` runs 500 for these too (docs/reliability.md).
 const DESIGNS_CI: &[(&str, usize)] = &[
+    ("DoubleWishbone", 100),
     ("FourPosterRoad", 60),
     ("CarPlant", 16),
     ("SemiActiveCar", 16),
@@ -53,13 +55,20 @@ const DESIGNS_CI: &[(&str, usize)] = &[
 /// configuration (the model's switches at the design's values, every other parameter at its
 /// start value).
 const TIME_BOUND: f64 = 10.0;
-/// Nor may its initialization take more than that, except where it generates a road: there it
-/// may take up to this many seconds, the white-noise road of the longest run the road
-/// parameters allow (10^6 samples per wheel, generated whole at initialization however short
-/// the experiment) taking about 0.5 s on an idle machine (docs/reliability.md).
+/// Nor may its initialization take more than that, except where it generates a road or
+/// continues the static equilibrium from the nominal design: there it may take up to this
+/// many seconds. The white-noise road of the longest run the road parameters allow (10^6
+/// samples per wheel, generated whole however short the experiment) takes about 0.5 s on an
+/// idle machine; the quarter car's continuation of a design it cannot carry stalls after up
+/// to 0.23 s, 13x its 17 ms default run (docs/reliability.md).
 const INITIALIZATION_CEILING: f64 = 5.0;
-/// The FMUs that generate a road at initialization.
-const ROAD_GENERATORS: &[&str] = &["FourPosterRoad", "CarPlant", "SemiActiveCar"];
+/// The FMUs whose initialization may take up to [`INITIALIZATION_CEILING`].
+const SLOW_INITIALIZATION: &[&str] = &[
+    "DoubleWishbone",
+    "FourPosterRoad",
+    "CarPlant",
+    "SemiActiveCar",
+];
 /// Repetitions of a timing (the fastest counts: one run can meet a busy machine).
 const REPEATS: usize = 3;
 
@@ -384,7 +393,7 @@ fn sweep(fmu: &Fmu, threads: usize) -> (String, Option<String>) {
             default_run(&all[slow_steps])
         ));
     }
-    let ceiling = if ROAD_GENERATORS.contains(&model.as_str()) {
+    let ceiling = if SLOW_INITIALIZATION.contains(&model.as_str()) {
         INITIALIZATION_CEILING
     } else {
         0.0
