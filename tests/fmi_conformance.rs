@@ -517,7 +517,7 @@ fn variable_communication_step_sizes_work() {
         while t + 0.05 < 1.0 {
             let h = sizes[k % sizes.len()];
             assert_ok(
-                instance.set_real(&vrs(&inputs), &input_values(&inputs, k)),
+                instance.set_real(&vrs(&inputs), &smooth_input_values(&inputs, t)),
                 "inputs",
             );
             assert_ok(instance.do_step(t, h, true), &format!("step {h} at {t}"));

@@ -176,6 +176,26 @@ pub fn unknown_vr(fmu: &Fmu) -> u32 {
         + 1000
 }
 
+/// Inputs that follow a smooth signal of time, a physical excitation whatever the step sizes:
+/// start + nominal/10 sin(2 pi t + 1.3 j), inside [min, max] (for a quarter car's road: 0.1 m at
+/// 1 Hz). The pattern of `input_values` jumps by up to 4 nominals from one step to the next,
+/// whatever the step: fine for a few steps, a violent excitation over hundreds.
+pub fn smooth_input_values(inputs: &[ScalarVariable], t: f64) -> Vec<f64> {
+    inputs
+        .iter()
+        .enumerate()
+        .map(|(j, v)| {
+            let start = v.start_as_f64().unwrap_or(0.0);
+            let nominal = v.nominal.unwrap_or(1.0).abs().max(1e-3);
+            let x = start + 0.1 * nominal * (std::f64::consts::TAU * t + 1.3 * j as f64).sin();
+            x.clamp(
+                v.min.unwrap_or(f64::NEG_INFINITY),
+                v.max.unwrap_or(f64::INFINITY),
+            )
+        })
+        .collect()
+}
+
 /// Deterministic, varied values inside [min, max]: start + 2 nominal sin(0.37 k + 1.3 j).
 pub fn input_value(v: &ScalarVariable, j: usize, k: usize) -> f64 {
     let start = v.start_as_f64().unwrap_or(0.0);
