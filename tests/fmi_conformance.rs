@@ -520,7 +520,10 @@ fn variable_communication_step_sizes_work() {
                 instance.set_real(&vrs(&inputs), &smooth_input_values(&inputs, t)),
                 "inputs",
             );
-            assert_ok(instance.do_step(t, h, true), &format!("step {h} at {t}"));
+            assert_ok(
+                instance.do_step(t, h, true),
+                &format!("{}: step {h} at {t}", fmu.model_name()),
+            );
             t += h;
             k += 1;
             let (status, last) = instance.get_real_status(StatusKind::LastSuccessfulTime);
