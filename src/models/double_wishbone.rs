@@ -485,11 +485,7 @@ impl Model for DoubleWishbone {
         out.bool(v.tyre_liftoff);
         out.i32(i32::from(v.joint_a == JointA::Cylindrical));
         out.i32(v.damper.index());
-        for sample in state.road_history.samples() {
-            out.bool(sample.is_some());
-            let (t, rate) = sample.unwrap_or_default();
-            out.f64s(&[t, rate]);
-        }
+        super::write_rate_history(&state.road_history, out);
         match &state.system {
             None => out.bool(false),
             Some(system) => {
@@ -521,16 +517,7 @@ impl Model for DoubleWishbone {
             DamperModel::from_index(index)
                 .ok_or_else(|| StateError(format!("damper_model = {index} is not 0, 1 or 2")))?
         };
-        let mut samples = [None; 2];
-        for sample in &mut samples {
-            let present = input.bool()?;
-            let mut pair = [0.0; 2];
-            input.f64s_into(&mut pair)?;
-            if pair.iter().any(|x| !x.is_finite()) {
-                return Err(StateError("non-finite road history".to_string()));
-            }
-            *sample = present.then_some((pair[0], pair[1]));
-        }
+        let road_history = super::read_rate_history(input)?;
         let system = if input.bool()? {
             let values = input.f64s_vec()?;
             Some(SystemState::from_values(&values).map_err(|e| StateError(e.to_string()))?)
@@ -548,7 +535,7 @@ impl Model for DoubleWishbone {
                 dz_road,
                 i_valve,
             },
-            road_history: RateHistory::from_samples(samples),
+            road_history,
             system,
             outputs: None,
         })

@@ -10,6 +10,8 @@ pub mod suspension_controller;
 
 use crate::fmi::Component;
 use crate::fmi::ffi::ModelEntry;
+use crate::fmi::model::{StateError, StateReader, StateWriter};
+use crate::vehicle::road_hold::RateHistory;
 
 /// A communication step of the multibody models may take at most this many internal steps
 /// (100 s at a max_step of 1 ms, some seconds to half a minute of computing): a longer one is
@@ -56,3 +58,27 @@ pub static REGISTRY: &[ModelEntry] = &[
         instantiate: Component::new::<semi_active_car::SemiActiveCar>,
     },
 ];
+
+/// A road-rate history in an FMU state: per sample a presence flag and (time, rate).
+pub fn write_rate_history(history: &RateHistory, out: &mut StateWriter) {
+    for sample in history.samples() {
+        out.bool(sample.is_some());
+        let (t, rate) = sample.unwrap_or_default();
+        out.f64s(&[t, rate]);
+    }
+}
+
+/// The reverse of [`write_rate_history`]; a non-finite sample is an error.
+pub fn read_rate_history(input: &mut StateReader) -> Result<RateHistory, StateError> {
+    let mut samples = [None; 2];
+    for sample in &mut samples {
+        let present = input.bool()?;
+        let mut pair = [0.0; 2];
+        input.f64s_into(&mut pair)?;
+        if pair.iter().any(|x| !x.is_finite()) {
+            return Err(StateError("non-finite road history".to_string()));
+        }
+        *sample = present.then_some((pair[0], pair[1]));
+    }
+    Ok(RateHistory::from_samples(samples))
+}

@@ -51,11 +51,7 @@ impl CarFmu {
                 out.bool(true);
                 out.f64s(&rig.car.to_values());
                 for h in &rig.history {
-                    for sample in h.samples() {
-                        out.bool(sample.is_some());
-                        let (t, rate) = sample.unwrap_or_default();
-                        out.f64s(&[t, rate]);
-                    }
+                    crate::models::write_rate_history(h, out);
                 }
                 out.f64s(&rig.controller.to_array());
                 out.f64s(&rig.currents);
@@ -150,17 +146,7 @@ impl CarFmu {
                 .map_err(|e| StateError(e.to_string()))?;
             let mut history = [RateHistory::default(); 4];
             for h in &mut history {
-                let mut samples = [None; 2];
-                for sample in &mut samples {
-                    let present = input.bool()?;
-                    let mut pair = [0.0; 2];
-                    input.f64s_into(&mut pair)?;
-                    if pair.iter().any(|x| !x.is_finite()) {
-                        return Err(bad("road history"));
-                    }
-                    *sample = present.then_some((pair[0], pair[1]));
-                }
-                *h = RateHistory::from_samples(samples);
+                *h = crate::models::read_rate_history(input)?;
             }
             let mut controller = [0.0; 3];
             input.f64s_into(&mut controller)?;
