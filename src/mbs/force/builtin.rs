@@ -368,3 +368,6 @@ impl ForceElement for VerticalContact {
         }
     }
 }
+
+#[cfg(test)]
+mod tests;

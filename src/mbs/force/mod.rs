@@ -173,7 +173,8 @@ pub trait ForceElement: CloneElement + Send + Sync {
     /// ∂ẋ/∂x, row-major n × n, for stiff elements (the implicit stages' Newton iteration).
     fn rate_jacobian(&self, _ctx: &ForceContext, _own: ElementState, _jacobian: &mut [f64]) {}
 
-    /// Newton convergence threshold of each continuous state: a change below it is converged.
+    /// Newton convergence threshold of each continuous state: a change below it is converged
+    /// (1e-10 by default).
     fn state_tolerance(&self, _index: usize) -> f64 {
         1e-10
     }
@@ -300,4 +301,229 @@ macro_rules! element_parameters {
             Err($crate::mbs::force::ParameterError(format!("no parameter {index}")))
         }
     };
+}
+
+#[cfg(test)]
+mod tests {
+    //! Expected values are hand calculations on poses chosen so that every product is exact
+    //! or nearly so (a quarter turn about z maps body x to global y and body y to −x).
+    use super::*;
+    use crate::mbs::body::BodyState;
+    use nalgebra::{Matrix3, UnitQuaternion};
+
+    fn close(a: Vector3<f64>, b: [f64; 3]) -> bool {
+        (a - Vector3::from(b)).norm() <= 1e-12 * (1.0 + a.norm())
+    }
+
+    /// Body 0 at (1, 2, 3) turned a quarter turn about z, moving at (0.1, 0, 0) and spinning
+    /// at 2 rad/s about z; body 1 at rest at the origin.
+    fn states() -> BodyStates {
+        let quarter =
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2);
+        BodyStates::new(vec![
+            BodyState::new(
+                Vector3::new(1.0, 2.0, 3.0),
+                quarter,
+                Vector3::new(0.1, 0.0, 0.0),
+                Vector3::new(0.0, 0.0, 2.0),
+            ),
+            BodyState::default(),
+        ])
+    }
+
+    fn marker(body: BodyRef, point: [f64; 3]) -> Marker {
+        Marker {
+            body,
+            point: Vector3::from(point),
+            frame: Matrix3::identity(),
+        }
+    }
+
+    #[test]
+    fn forces_and_torques_accumulate_per_body_the_ground_takes_none_and_clear_zeroes() {
+        let mut f = GeneralizedForces::new(2);
+        f.add_force(BodyRef::Ground, Vector3::new(9.0, 9.0, 9.0));
+        f.add_torque(BodyRef::Ground, Vector3::new(9.0, 9.0, 9.0));
+        for _ in 0..2 {
+            f.add_force(BodyRef::Body(1), Vector3::new(1.0, 2.0, 3.0));
+            f.add_torque(BodyRef::Body(0), Vector3::new(-1.0, 0.5, 4.0));
+        }
+        assert_eq!(f.force(0), Vector3::zeros());
+        assert_eq!(f.force(1), Vector3::new(2.0, 4.0, 6.0));
+        assert_eq!(f.torque(0), Vector3::new(-2.0, 1.0, 8.0));
+        assert_eq!(f.torque(1), Vector3::zeros());
+        f.clear();
+        for i in 0..2 {
+            assert_eq!(
+                (f.force(i), f.torque(i)),
+                (Vector3::zeros(), Vector3::zeros())
+            );
+        }
+    }
+
+    #[test]
+    fn a_force_at_a_marker_adds_its_moment_about_the_centre_of_mass() {
+        // Body point (1, 0, 0) of body 0 is the global arm (0, 1, 0): (0, 1, 0) × (0, 0, 2) = (2, 0, 0).
+        let s = states();
+        let mut f = GeneralizedForces::new(2);
+        for _ in 0..2 {
+            f.add_force_at_marker(
+                &s,
+                &marker(BodyRef::Body(0), [1.0, 0.0, 0.0]),
+                Vector3::new(0.0, 0.0, 2.0),
+            );
+        }
+        f.add_force_at_marker(
+            &s,
+            &marker(BodyRef::Ground, [1.0, 0.0, 0.0]),
+            Vector3::new(5.0, 0.0, 0.0),
+        );
+        assert_eq!(f.force(0), Vector3::new(0.0, 0.0, 4.0));
+        assert!(close(f.torque(0), [4.0, 0.0, 0.0]), "{}", f.torque(0));
+        assert_eq!(
+            (f.force(1), f.torque(1)),
+            (Vector3::zeros(), Vector3::zeros())
+        );
+    }
+
+    #[test]
+    fn a_line_force_pulls_marker_1_along_the_direction_and_marker_2_against_it() {
+        let s = states();
+        let mut f = GeneralizedForces::new(2);
+        let (m1, m2) = (
+            marker(BodyRef::Body(0), [0.0; 3]),
+            marker(BodyRef::Body(1), [0.0; 3]),
+        );
+        f.add_line_force(&s, &m1, &m2, Vector3::new(0.6, 0.0, 0.8), 3.0);
+        assert!(close(f.force(0), [1.8, 0.0, 2.4]));
+        assert!(close(f.force(1), [-1.8, 0.0, -2.4]));
+    }
+
+    #[test]
+    fn line_kinematics_gives_length_rate_and_unit_vector_and_no_nan_for_coincident_points() {
+        // Marker 1: body 0's point (0, −0.5, 0), globally (1, 2, 3) + (0.5, 0, 0), moving at
+        // (0.1, 0, 0) + (0, 0, 2) × (0.5, 0, 0) = (0.1, 1, 0). Marker 2 on the ground at
+        // (4.5, 6, 3): d = (3, 4, 0), L = 5, e = (0.6, 0.8, 0), L' = e · (0 − (0.1, 1, 0)) = −0.86.
+        let s = states();
+        let m1 = marker(BodyRef::Body(0), [0.0, -0.5, 0.0]);
+        let (length, rate, e) = line_kinematics(&s, &m1, &marker(BodyRef::Ground, [4.5, 6.0, 3.0]));
+        assert!((length - 5.0).abs() < 1e-12, "{length}");
+        assert!((rate + 0.86).abs() < 1e-12, "{rate}");
+        assert!(close(e, [0.6, 0.8, 0.0]), "{e}");
+        // The reverse line: same length, same rate, the opposite direction.
+        let (length, rate, e) = line_kinematics(&s, &marker(BodyRef::Ground, [4.5, 6.0, 3.0]), &m1);
+        assert!((length - 5.0).abs() < 1e-12 && (rate + 0.86).abs() < 1e-12);
+        assert!(close(e, [-0.6, -0.8, 0.0]), "{e}");
+        let (length, rate, e) = line_kinematics(&s, &m1, &marker(BodyRef::Ground, [1.5, 2.0, 3.0]));
+        assert_eq!((length, rate, e), (0.0, 0.0, Vector3::zeros()));
+    }
+
+    /// An element with only the required methods, and one with named parameters of both kinds.
+    #[derive(Clone)]
+    struct Bare {
+        gain: f64,
+        on: bool,
+        offset: Vector3<f64>,
+    }
+
+    impl ForceElement for Bare {
+        fn name(&self) -> &str {
+            "bare"
+        }
+        fn apply(&self, _: &ForceContext, _: ElementState, _: &mut GeneralizedForces) {}
+    }
+
+    #[derive(Clone)]
+    struct Named {
+        inner: Bare,
+    }
+
+    impl ForceElement for Named {
+        element_parameters!("gain" => inner.gain, "on" => inner.on, "offset_y" => inner.offset.y);
+        fn name(&self) -> &str {
+            "named"
+        }
+        fn apply(&self, _: &ForceContext, _: ElementState, _: &mut GeneralizedForces) {}
+    }
+
+    fn bare() -> Bare {
+        Bare {
+            gain: 2.5,
+            on: true,
+            offset: Vector3::new(1.0, -3.0, 4.0),
+        }
+    }
+
+    #[test]
+    fn the_trait_defaults_are_no_states_no_measure_no_energy_and_no_parameters() {
+        let (s, inputs) = (states(), Inputs::default());
+        let ctx = ForceContext {
+            states: &s,
+            time: 0.0,
+            inputs: &inputs,
+            bodies: &[],
+        };
+        let e = bare();
+        assert_eq!(
+            e.layout(),
+            StateLayout {
+                continuous: 0,
+                discrete: 0,
+                stiff: false
+            }
+        );
+        assert_eq!(e.state_tolerance(0), 1e-10);
+        assert!(e.measure(&ctx, ElementState::NONE).is_none());
+        assert_eq!(e.potential_energy(&ctx, ElementState::NONE), 0.0);
+        assert!(e.parameters().is_empty());
+        assert!(e.parameter(0).is_nan());
+        let mut e = e;
+        assert_eq!(
+            e.set_parameter(0, 1.0),
+            Err(ParameterError("no parameter 0".into()))
+        );
+        assert_eq!(e.validate(), Ok(()));
+    }
+
+    #[test]
+    fn element_parameters_read_and_write_f64_and_bool_fields_by_index() {
+        let mut e = Named { inner: bare() };
+        assert_eq!(e.parameters(), ["gain", "on", "offset_y"]);
+        assert_eq!(
+            [e.parameter(0), e.parameter(1), e.parameter(2)],
+            [2.5, 1.0, -3.0]
+        );
+        assert!(e.parameter(3).is_nan());
+        assert_eq!(e.set_parameter(0, -7.0), Ok(()));
+        assert_eq!(e.set_parameter(1, 0.0), Ok(()));
+        assert_eq!(e.set_parameter(2, 0.25), Ok(()));
+        assert_eq!(
+            (e.inner.gain, e.inner.on, e.inner.offset),
+            (-7.0, false, Vector3::new(1.0, 0.25, 4.0))
+        );
+        assert_eq!(e.parameter(1), 0.0);
+        // Any non-zero value is true.
+        for v in [0.5, -1.0] {
+            e.inner.on = false;
+            e.set_parameter(1, v).unwrap();
+            assert!(e.inner.on, "{v}");
+        }
+        assert_eq!(
+            e.set_parameter(3, 1.0),
+            Err(ParameterError("no parameter 3".into()))
+        );
+    }
+
+    #[test]
+    fn a_boxed_element_clones_itself_and_downcasts_to_its_type() {
+        let boxed: Box<dyn ForceElement> = Box::new(bare());
+        let copy = boxed.clone();
+        let b = copy.as_any().downcast_ref::<Bare>().expect("a Bare");
+        assert_eq!(
+            (b.gain, b.on, b.offset),
+            (2.5, true, Vector3::new(1.0, -3.0, 4.0))
+        );
+        assert!(copy.as_any().downcast_ref::<Named>().is_none());
+        assert_eq!(copy.name(), "bare");
+    }
 }
