@@ -507,6 +507,34 @@ mod tests {
     }
 
     #[test]
+    fn the_angle_drivers_acceleration_term_is_the_rate_of_its_velocity_equation_as_its_axis_turns()
+    {
+        // Off a revolute joint's axis (the general pose and motion of the other tests, both
+        // bodies at constant v and ω) Φ̇ is not J v − ν, but the integrator needs J v̇ = γ from
+        // d/dt (J v − ν) = 0: with v constant, d/dt (J v − ν) = −γ. Marker 1's axis turns
+        // with body 1 (ż = ω1 × z, not along z here), which γ must contain.
+        let j = joint(JointKind::AngleDriver {
+            signal: Signal::Function(TimeFunction::Polynomial(vec![0.1, 0.3, -0.2])),
+        });
+        let s = states_at(0.0);
+        let (b1, b2) = (s.body(0), s.body(1));
+        let velocity_residual = |t: f64| {
+            let row = rows_at(&j, t)[0];
+            row.jac1[0].dot(&b1.velocity())
+                + row.jac1[1].dot(&b1.angular_velocity())
+                + row.jac2[0].dot(&b2.velocity())
+                + row.jac2[1].dot(&b2.angular_velocity())
+                - row.nu
+        };
+        let h = 1e-4;
+        let fd = (velocity_residual(h) - velocity_residual(-h)) / (2.0 * h);
+        let row = rows_at(&j, 0.0)[0];
+        assert!((fd + row.gamma).abs() < 1e-7, "{fd} vs {}", -row.gamma);
+        // The axis term is not small here: without it γ would be f'' = −0.4.
+        assert!((row.gamma + 0.4).abs() > 0.1, "{}", row.gamma);
+    }
+
+    #[test]
     fn each_joint_has_the_documented_number_of_equations() {
         let counts = [
             (JointKind::Spherical, 3),
