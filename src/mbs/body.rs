@@ -231,3 +231,137 @@ pub fn rxyz_accelerations(
 pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }
+
+#[cfg(test)]
+mod tests {
+    //! The Cardan angles against the rotation matrices written out by hand, and their rates
+    //! and accelerations against finite differences of the orientation itself (ω from the
+    //! quaternion's change over ±h, independent of the G(θ) the functions solve with).
+    use super::*;
+
+    fn rx(a: f64) -> Matrix3<f64> {
+        let (s, c) = a.sin_cos();
+        Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+    }
+    fn ry(a: f64) -> Matrix3<f64> {
+        let (s, c) = a.sin_cos();
+        Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+    }
+    fn rz(a: f64) -> Matrix3<f64> {
+        let (s, c) = a.sin_cos();
+        Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+    }
+
+    /// Angle sets in every quadrant of α and γ, β on both sides of 0 and away from ±π/2.
+    const ANGLES: [[f64; 3]; 4] = [
+        [0.3, -0.2, 0.5],
+        [2.5, 0.7, -2.9],
+        [-1.9, -1.2, 1.7],
+        [-0.4, 0.1, 3.0],
+    ];
+
+    #[test]
+    fn cardan_angles_are_rx_ry_rz_and_are_recovered_from_the_matrix() {
+        for a in ANGLES {
+            let by_hand = rx(a[0]) * ry(a[1]) * rz(a[2]);
+            let q = rxyz_orientation(&Vector3::from(a));
+            assert!((q.to_rotation_matrix().into_inner() - by_hand).norm() < 1e-14);
+            let back = rxyz_angles(&by_hand);
+            assert!((back - Vector3::from(a)).norm() < 1e-13, "{back} for {a:?}");
+        }
+        // The clamp keeps |A[0, 2]| a hair above 1 from giving NaN.
+        let mut r = ry(std::f64::consts::FRAC_PI_2);
+        r[(0, 2)] = 1.0 + 1e-15;
+        assert_eq!(rxyz_angles(&r).y, std::f64::consts::FRAC_PI_2);
+    }
+
+    /// θ(t) = θ0 + θ' t + ½ θ'' t², and the global ω, α of that motion by central differences
+    /// of the orientation: ω(t) = log(q(t + h) q(t − h)⁻¹) / 2h.
+    fn motion(theta: [f64; 3], rate: [f64; 3], accel: [f64; 3]) -> impl Fn(f64) -> Vector3<f64> {
+        let (theta, rate, accel) = (
+            Vector3::from(theta),
+            Vector3::from(rate),
+            Vector3::from(accel),
+        );
+        let q = move |t: f64| rxyz_orientation(&(theta + rate * t + 0.5 * accel * t * t));
+        move |t: f64| {
+            let h = 1e-5;
+            (q(t + h) * q(t - h).inverse()).scaled_axis() / (2.0 * h)
+        }
+    }
+
+    #[test]
+    fn cardan_rates_and_accelerations_match_the_motion_of_the_orientation() {
+        let (rate, accel) = ([0.4, -0.7, 1.1], [-0.3, 0.8, 0.5]);
+        for a in ANGLES {
+            let omega = motion(a, rate, accel);
+            let h = 1e-4;
+            let (w, alpha) = (omega(0.0), (omega(h) - omega(-h)) / (2.0 * h));
+            let theta = Vector3::from(a);
+            let got = rxyz_rates(&theta, &w);
+            assert!((got - Vector3::from(rate)).norm() < 1e-8, "{got} for {a:?}");
+            let got = rxyz_accelerations(&theta, &w, &alpha);
+            assert!(
+                (got - Vector3::from(accel)).norm() < 1e-6,
+                "{got} for {a:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn skew_is_the_cross_product_matrix() {
+        let (a, b) = (Vector3::new(0.3, -1.2, 2.0), Vector3::new(-0.7, 0.4, 1.5));
+        assert_eq!(skew(&a) * b, a.cross(&b));
+        assert_eq!(skew(&a).transpose(), -skew(&a));
+    }
+
+    #[test]
+    fn markers_move_with_their_body_and_ground_markers_are_global() {
+        // A quarter turn about z: body x is global y, body y global −x.
+        let quarter =
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2);
+        let mut s = BodyStates::new(vec![BodyState::default(), BodyState::default()]);
+        let b = s.body_mut(1);
+        b.set_position(Vector3::new(1.0, 2.0, 3.0));
+        b.set_orientation(quarter);
+        b.set_velocity(Vector3::new(0.1, 0.0, 0.0));
+        b.set_angular_velocity(Vector3::new(0.0, 0.0, 2.0));
+        assert_eq!(
+            (s.len(), s.is_empty(), BodyStates::default().is_empty()),
+            (2, false, true)
+        );
+        assert_eq!(
+            (BodyRef::Body(1).index(), BodyRef::Ground.index()),
+            (Some(1), None)
+        );
+        let frame = rx(0.3);
+        let m = Marker {
+            body: BodyRef::Body(1),
+            point: Vector3::new(0.5, 0.0, 0.0),
+            frame,
+        };
+        let close = |a: Vector3<f64>, b: [f64; 3]| (a - Vector3::from(b)).norm() < 1e-15;
+        assert!(close(s.marker_arm(&m), [0.0, 0.5, 0.0]));
+        assert!(close(s.marker_position(&m), [1.0, 2.5, 3.0]));
+        // (0.1, 0, 0) + (0, 0, 2) × (0, 0.5, 0) = (0.1 − 1, 0, 0).
+        assert!(close(s.marker_velocity(&m), [-0.9, 0.0, 0.0]));
+        assert!((s.marker_frame(&m) - rz(std::f64::consts::FRAC_PI_2) * frame).norm() < 1e-15);
+        assert_eq!(s.marker_angular_velocity(&m), Vector3::new(0.0, 0.0, 2.0));
+        assert_eq!(s.body(1).orientation(), quarter);
+        let ground = Marker {
+            body: BodyRef::Ground,
+            ..m
+        };
+        assert_eq!(s.marker_position(&ground), Vector3::new(0.5, 0.0, 0.0));
+        assert_eq!(s.marker_velocity(&ground), Vector3::zeros());
+        assert_eq!(s.marker_frame(&ground), frame);
+        assert_eq!(*s.get(BodyRef::Ground), BodyState::default());
+        // A copy into an existing value is the same states.
+        let mut copy = BodyStates::new(vec![BodyState::default()]);
+        copy.clone_from(&s);
+        assert_eq!(
+            (copy.as_slice(), s.clone().as_slice()),
+            (s.as_slice(), s.as_slice())
+        );
+    }
+}
