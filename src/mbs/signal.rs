@@ -248,6 +248,103 @@ mod tests {
         }
     }
 
+    fn assert_close(got: [f64; 3], want: [f64; 3]) {
+        for (g, w) in got.iter().zip(want) {
+            assert!(
+                (g - w).abs() <= 1e-12 * (1.0 + w.abs()),
+                "{got:?} != {want:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn time_functions_give_their_value_and_two_derivatives_by_hand() {
+        use std::f64::consts::{FRAC_1_SQRT_2, PI};
+        assert_eq!(TimeFunction::Constant(2.5).eval(7.0), [2.5, 0.0, 0.0]);
+        // 1 − 2t + 3t² + 0.5t³ at t = 2: 1 − 4 + 12 + 4, −2 + 12 + 6, 6 + 6.
+        let p = TimeFunction::Polynomial(vec![1.0, -2.0, 3.0, 0.5]);
+        assert_close(p.eval(2.0), [13.0, 16.0, 12.0]);
+        assert_eq!(TimeFunction::Polynomial(vec![]).eval(2.0), [0.0, 0.0, 0.0]);
+        // 1 + 2 sin(π (t − 1) + 0.3): before t = 1 held at 1 + 2 sin 0.3, from t = 1 on moving.
+        let sine = TimeFunction::Sine {
+            amplitude: 2.0,
+            frequency: 0.5,
+            phase: 0.3,
+            offset: 1.0,
+            start: 1.0,
+        };
+        let (s, c) = 0.3f64.sin_cos();
+        assert_close(sine.eval(0.5), [1.0 + 2.0 * s, 0.0, 0.0]);
+        assert_close(
+            sine.eval(1.0),
+            [1.0 + 2.0 * s, 2.0 * PI * c, -2.0 * PI * PI * s],
+        );
+        // t = 1.5: the argument is π/2 + 0.3, sin = cos 0.3, cos = −sin 0.3.
+        assert_close(
+            sine.eval(1.5),
+            [1.0 + 2.0 * c, -2.0 * PI * s, -2.0 * PI * PI * c],
+        );
+        // 3 (1 − cos(π (t − 1) / 2)) / 2 over [1, 3]: 0 before, 3 after, the cosine on [1, 3).
+        let step = TimeFunction::CosineStep {
+            start: 1.0,
+            duration: 2.0,
+            height: 3.0,
+        };
+        let w = PI / 2.0;
+        assert_eq!(step.eval(0.5), [0.0, 0.0, 0.0]);
+        assert_close(step.eval(1.0), [0.0, 0.0, 1.5 * w * w]);
+        assert_close(
+            step.eval(1.5),
+            [
+                1.5 * (1.0 - FRAC_1_SQRT_2),
+                1.5 * w * FRAC_1_SQRT_2,
+                1.5 * w * w * FRAC_1_SQRT_2,
+            ],
+        );
+        assert_eq!(step.eval(3.0), [3.0, 0.0, 0.0]);
+        assert_eq!(step.eval(4.0), [3.0, 0.0, 0.0]);
+        assert_eq!(
+            TimeFunction::Custom(Arc::new(Cubic)).eval(2.0),
+            [8.0, 12.0, 12.0]
+        );
+    }
+
+    #[test]
+    fn a_held_input_is_a_parabola_whose_curvature_is_estimated_from_the_previous_rate() {
+        let mut inputs = Inputs::new(vec!["road".into(), "current".into()]);
+        assert_eq!(
+            (inputs.names(), inputs.index_of("current")),
+            (&["road".to_string(), "current".to_string()][..], Some(1))
+        );
+        assert_eq!(inputs.index_of("speed"), None);
+        // Set at t = 0 (t did not advance: no curvature), then at t = 0.5 with the rate up by
+        // 1.5: the curvature is 1.5 / 0.5 = 3.
+        inputs.set(0, 0.0, 0.2, 1.0);
+        assert_eq!(inputs.eval(0, 0.5), [0.7, 1.0, 0.0]);
+        inputs.set(0, 0.5, 0.4, 2.5);
+        assert_eq!(
+            inputs.held()[0],
+            HeldInput {
+                t: 0.5,
+                value: 0.4,
+                rate: 2.5,
+                accel: 3.0
+            }
+        );
+        // 0.4 + 2.5 τ + 1.5 τ² at τ = 0.5 (0.4 + 1.25 + 0.375), its rate 2.5 + 3 τ.
+        assert_close(inputs.eval(0, 1.0), [2.025, 4.0, 3.0]);
+        // Set again at the same time: no curvature.
+        inputs.set(0, 0.5, 0.4, 2.0);
+        assert_eq!(inputs.held()[0].accel, 0.0);
+        inputs.held_mut()[1].value = 9.0;
+        assert_eq!(inputs.eval(1, 3.0), [9.0, 0.0, 0.0]);
+        assert_eq!(Signal::Input(1).eval(3.0, &inputs), [9.0, 0.0, 0.0]);
+        assert_eq!(
+            Signal::Function(TimeFunction::Constant(4.0)).eval(3.0, &inputs),
+            [4.0, 0.0, 0.0]
+        );
+    }
+
     #[test]
     fn a_followed_input_is_its_signal_at_every_time_and_a_copy_follows_it_too() {
         let mut inputs = Inputs::new(vec!["a".into(), "b".into()]);
