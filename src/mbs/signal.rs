@@ -265,23 +265,23 @@ mod tests {
         let p = TimeFunction::Polynomial(vec![1.0, -2.0, 3.0, 0.5]);
         assert_close(p.eval(2.0), [13.0, 16.0, 12.0]);
         assert_eq!(TimeFunction::Polynomial(vec![]).eval(2.0), [0.0, 0.0, 0.0]);
-        // 1 + 2 sin(π (t − 1) + 0.3): before t = 1 held at 1 + 2 sin 0.3, from t = 1 on moving.
+        // 1 + 2 sin(π (t − 0.5) + 0.3): before t = 0.5 held at 1 + 2 sin 0.3, from then on moving.
         let sine = TimeFunction::Sine {
             amplitude: 2.0,
             frequency: 0.5,
             phase: 0.3,
             offset: 1.0,
-            start: 1.0,
+            start: 0.5,
         };
         let (s, c) = 0.3f64.sin_cos();
-        assert_close(sine.eval(0.5), [1.0 + 2.0 * s, 0.0, 0.0]);
+        assert_close(sine.eval(0.25), [1.0 + 2.0 * s, 0.0, 0.0]);
         assert_close(
-            sine.eval(1.0),
+            sine.eval(0.5),
             [1.0 + 2.0 * s, 2.0 * PI * c, -2.0 * PI * PI * s],
         );
-        // t = 1.5: the argument is π/2 + 0.3, sin = cos 0.3, cos = −sin 0.3.
+        // t = 1: the argument is π/2 + 0.3, sin = cos 0.3, cos = −sin 0.3.
         assert_close(
-            sine.eval(1.5),
+            sine.eval(1.0),
             [1.0 + 2.0 * c, -2.0 * PI * s, -2.0 * PI * PI * c],
         );
         // 3 (1 − cos(π (t − 1) / 2)) / 2 over [1, 3]: 0 before, 3 after, the cosine on [1, 3).
@@ -299,6 +299,15 @@ mod tests {
                 1.5 * (1.0 - FRAC_1_SQRT_2),
                 1.5 * w * FRAC_1_SQRT_2,
                 1.5 * w * w * FRAC_1_SQRT_2,
+            ],
+        );
+        // t = 2.5: the argument is 3π/4.
+        assert_close(
+            step.eval(2.5),
+            [
+                1.5 * (1.0 + FRAC_1_SQRT_2),
+                1.5 * w * FRAC_1_SQRT_2,
+                -1.5 * w * w * FRAC_1_SQRT_2,
             ],
         );
         assert_eq!(step.eval(3.0), [3.0, 0.0, 0.0]);
@@ -336,7 +345,26 @@ mod tests {
         // Set again at the same time: no curvature.
         inputs.set(0, 0.5, 0.4, 2.0);
         assert_eq!(inputs.held()[0].accel, 0.0);
-        inputs.held_mut()[1].value = 9.0;
+        // Then half a second later with the rate up by 1.5: 1.5 / (1 − 0.5) = 3.
+        inputs.set(0, 1.0, 0.5, 3.5);
+        assert_eq!(inputs.held()[0].accel, 3.0);
+        // A state read back: −1 + 2 τ + 2 τ² at τ = 0.5 and its rate 2 + 4 τ.
+        let held = vec![
+            HeldInput {
+                t: 1.0,
+                value: -1.0,
+                rate: 2.0,
+                accel: 4.0,
+            };
+            2
+        ];
+        inputs.set_all_held(held.clone());
+        assert_eq!(inputs.held(), &held[..]);
+        assert_eq!(inputs.eval(1, 1.5), [0.5, 4.0, 4.0]);
+        inputs.held_mut()[1] = HeldInput {
+            value: 9.0,
+            ..HeldInput::default()
+        };
         assert_eq!(inputs.eval(1, 3.0), [9.0, 0.0, 0.0]);
         assert_eq!(Signal::Input(1).eval(3.0, &inputs), [9.0, 0.0, 0.0]);
         assert_eq!(
@@ -352,8 +380,11 @@ mod tests {
         inputs.set_with_acceleration(1, 1.0, 2.0, 1.0, 0.0);
         inputs.follow(0, Some(Arc::new(Cubic)));
         let copy = inputs.clone();
+        let mut into = Inputs::new(vec!["x".into()]);
+        into.clone_from(&inputs);
+        assert_eq!(into.names(), inputs.names());
         for t in [1.0, 1.25, 1.5, 2.0] {
-            for i in [&inputs, &copy] {
+            for i in [&inputs, &copy, &into] {
                 assert_eq!(i.eval(0, t), [t * t * t, 3.0 * t * t, 6.0 * t]);
                 // The other input stays held: 2 + (t − 1).
                 assert_eq!(i.eval(1, t), [2.0 + (t - 1.0), 1.0, 0.0]);

@@ -263,18 +263,22 @@ fn the_relative_angle_is_the_turn_of_marker_2_about_marker_1s_z_axis_in_every_qu
     }
 }
 
+fn twist(marker1: Marker, marker2: Marker) -> RotationalSpringDamper {
+    RotationalSpringDamper {
+        name: "twist".into(),
+        marker1,
+        marker2,
+        stiffness: 20.0,
+        damping: 4.0,
+        free_angle: 0.5,
+    }
+}
+
 #[test]
 fn a_rotational_spring_damper_twists_body_2_back_and_body_1_forward() {
     // M = 20 (2.5 − 0.5) + 4 · 1.5 = 46 N m about z1: −M on body 2, +M on body 1.
     let (s, m1, m2, z1) = twisted_pose(2.5);
-    let e = RotationalSpringDamper {
-        name: "twist".into(),
-        marker1: m1,
-        marker2: m2,
-        stiffness: 20.0,
-        damping: 4.0,
-        free_angle: 0.5,
-    };
+    let e = twist(m1, m2);
     let f = forces(&e, &s, 0.0);
     assert!((f.torque(0) - 46.0 * z1).norm() < 1e-12, "{}", f.torque(0));
     assert!((f.torque(1) + 46.0 * z1).norm() < 1e-12, "{}", f.torque(1));
@@ -554,13 +558,5 @@ fn every_elements_power_is_minus_its_energy_rate_minus_its_dissipation() {
             (-0.6 * axis).into(),
         ),
     ];
-    let twist = RotationalSpringDamper {
-        name: "twist".into(),
-        marker1: m1,
-        marker2: m2,
-        stiffness: 20.0,
-        damping: 4.0,
-        free_angle: 0.5,
-    };
-    assert_power_balance(&twist, &coaxial, 4.0);
+    assert_power_balance(&twist(m1, m2), &coaxial, 4.0);
 }
