@@ -277,3 +277,108 @@ impl System {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! The dense matrices against their definitions: Φ_q holds each joint row's Jacobian in
+    //! the columns of its bodies (v then ω, 6 per body, none for the ground), and
+    //! M = diag(m I, A J Aᵀ), by hand for a body turned a quarter turn about z (its x axis is
+    //! global y, so the global inertia is diag(J_yy, J_xx, J_zz)).
+    use crate::mbs::body::{BodyRef, BodyState, RigidBody};
+    use crate::mbs::joint::{Joint, JointKind, Row};
+    use crate::mbs::signal::Inputs;
+    use crate::mbs::system::{Mechanism, System};
+    use nalgebra::{DMatrix, Matrix3, UnitQuaternion, Vector3};
+
+    /// Body a (2 kg, J = diag(1, 2, 3)) turned a quarter turn about z on a spherical joint to
+    /// the ground at its centre; body b (5 kg, diag(4, 5, 6)) on a revolute joint about z to a
+    /// at (0.5, 0.2, 0.1); both moving so that the rows' Jacobians are general.
+    fn system() -> System {
+        let mut m = Mechanism::default();
+        let quarter =
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2);
+        let body = |mass: f64, j: [f64; 3]| RigidBody {
+            name: String::new(),
+            mass,
+            inertia: Matrix3::from_diagonal(&Vector3::from(j)),
+        };
+        let a = m.add_body(
+            body(2.0, [1.0, 2.0, 3.0]),
+            BodyState::new(
+                Vector3::zeros(),
+                quarter,
+                Vector3::zeros(),
+                Vector3::new(0.3, -0.2, 0.5),
+            ),
+        );
+        let b = m.add_body(
+            body(5.0, [4.0, 5.0, 6.0]),
+            BodyState::new(
+                Vector3::new(1.0, 0.0, 0.0),
+                UnitQuaternion::identity(),
+                Vector3::new(0.1, 0.4, -0.2),
+                Vector3::new(0.3, -0.2, 1.5),
+            ),
+        );
+        let (origin, hinge, axes) = (
+            Vector3::zeros(),
+            Vector3::new(0.5, 0.2, 0.1),
+            Matrix3::identity(),
+        );
+        m.joints = vec![
+            Joint {
+                name: "ball".into(),
+                kind: JointKind::Spherical,
+                marker1: m.marker(BodyRef::Ground, origin, axes),
+                marker2: m.marker(a, origin, axes),
+            },
+            Joint {
+                name: "hinge".into(),
+                kind: JointKind::Revolute,
+                marker1: m.marker(a, hinge, axes),
+                marker2: m.marker(b, hinge, axes),
+            },
+        ];
+        System::new(m).unwrap()
+    }
+
+    #[test]
+    fn the_constraint_jacobian_places_each_rows_jacobian_in_its_bodies_columns() {
+        let mut sys = system();
+        let jac = sys.constraint_jacobian();
+        let mut expected = DMatrix::zeros(8, 12);
+        let (mut ball, mut hinge) = ([Row::default(); 3], [Row::default(); 5]);
+        let (states, inputs) = (sys.states().clone(), Inputs::default());
+        sys.joints[0].evaluate(&states, 0.0, &inputs, &mut ball);
+        sys.joints[1].evaluate(&states, 0.0, &inputs, &mut hinge);
+        let mut put = |r: usize, body: usize, e: &[Vector3<f64>; 2]| {
+            for k in 0..3 {
+                expected[(r, 6 * body + k)] = e[0][k];
+                expected[(r, 6 * body + 3 + k)] = e[1][k];
+            }
+        };
+        for (r, row) in ball.iter().enumerate() {
+            put(r, 0, &row.jac2);
+        }
+        for (r, row) in hinge.iter().enumerate() {
+            put(3 + r, 0, &row.jac1);
+            put(3 + r, 1, &row.jac2);
+        }
+        assert_eq!(jac, expected);
+        assert!(
+            expected.iter().filter(|x| x.abs() > 0.05).count() > 20,
+            "{expected}"
+        );
+    }
+
+    #[test]
+    fn the_mass_matrix_is_m_i_and_the_inertia_in_global_axes_per_body() {
+        let mut expected = DMatrix::zeros(12, 12);
+        let diagonal = [2.0, 2.0, 2.0, 2.0, 1.0, 3.0, 5.0, 5.0, 5.0, 4.0, 5.0, 6.0];
+        for (i, d) in diagonal.into_iter().enumerate() {
+            expected[(i, i)] = d;
+        }
+        let m = system().mass_matrix();
+        assert!((m - expected).norm() < 1e-14, "{}", system().mass_matrix());
+    }
+}
