@@ -2,7 +2,8 @@
 //! - [`tableau`]: the methods as data (classical RK4; the additive ARK3(2)4L[2]SA pair);
 //! - [`implicit`]: Newton for the implicit stages of stiff element states, and a standalone
 //!   ESDIRK step for stiff ODEs outside a multibody system;
-//! - [`step`]: the stepping code (stages, stage combinations, projection).
+//! - [`step`]: the stepping code (stages, stage combinations, projection);
+//! - [`guess`]: the starting λ of each stage's constraint solve.
 //!
 //! # The additive step
 //! Bodies and non-stiff element states y are explicit, stiff element states z implicit, with the
@@ -18,10 +19,12 @@
 //! the implicit equations are per element and per stage, coupled to the explicit body stages,
 //! 2 to 4 unknowns each, and must not allocate inside fmi2DoStep.
 
+mod guess;
 pub mod implicit;
 pub mod step;
 pub mod tableau;
 
+pub(crate) use guess::HISTORY_SLOTS;
 pub use implicit::{MAX_STIFF_STATES, StiffOde, StiffRhs, esdirk_step, solve_stage};
 pub use step::StageStorage;
 pub use tableau::{ARK3, MAX_STAGES, RK4, Tableau};

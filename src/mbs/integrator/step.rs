@@ -37,10 +37,12 @@ pub struct StageStorage {
     element_rates: [Vec<f64>; MAX_STAGES],
     /// The explicit part of the current implicit stage equation, z_n + h Σ_{j<i} a^I_ij g_j.
     stage_rhs: Vec<f64>,
+    /// The current stage's predictor of λ (see [`super::guess`]).
+    pub(super) predictor: Vec<f64>,
 }
 
 impl StageStorage {
-    pub fn new(bodies: &[BodyState], continuous: usize) -> Self {
+    pub fn new(bodies: &[BodyState], continuous: usize, constraints: usize) -> Self {
         let n = bodies.len();
         Self {
             start: bodies.to_vec(),
@@ -48,6 +50,7 @@ impl StageStorage {
             start_continuous: vec![0.0; continuous],
             element_rates: std::array::from_fn(|_| vec![0.0; continuous]),
             stage_rhs: vec![0.0; continuous],
+            predictor: vec![0.0; constraints],
         }
     }
 }
@@ -97,10 +100,14 @@ impl System {
     /// Stage `i`'s derivatives at the current (stage) state. Only the first stage of a step may
     /// factorise S, when the factorisation is due (see
     /// [`crate::mbs::system::Settings::refactorization_interval`]). The refinement of a stage
-    /// starts from λ of the previous stage extrapolated linearly in time through the first
-    /// stage's λ (for RK4: λ(t + h) ≈ 2 λ(t + h/2) − λ(t)).
+    /// starts from its predictor (the first stage: λ at the end of the last step; the others: λ
+    /// of the previous stage extrapolated linearly in time through the first stage's λ, for RK4
+    /// λ(t + h) ≈ 2 λ(t + h/2) − λ(t)) plus the predictor's error extrapolated from the last
+    /// steps ([`super::guess`]).
     fn stage_rates(&mut self, tableau: &Tableau, i: usize, h: f64) {
-        if i > 0 {
+        if i == 0 {
+            self.ws.lambda.copy_from_slice(&self.state.memory.lambda);
+        } else {
             let (c0, c1, c) = (tableau.c[0], tableau.c[i - 1], tableau.c[i]);
             if c1 > c0 && c != c1 {
                 let f = (c - c1) / (c1 - c0);
@@ -109,7 +116,9 @@ impl System {
                 }
             }
         }
+        self.guess_lambda(i);
         self.dynamics(i == 0);
+        self.record_guess_error(i);
         if i == 0 {
             self.ws.lambda_start.copy_from_slice(&self.ws.lambda);
         }
@@ -244,6 +253,7 @@ impl System {
             .stages
             .start_continuous
             .copy_from_slice(&self.state.continuous);
+        self.begin_guesses(h);
         for i in 0..tableau.stages {
             self.state.time = t + tableau.c[i] * h;
             if i > 0 {
@@ -259,6 +269,7 @@ impl System {
             }
             self.stage_rates(tableau, i, h);
         }
+        self.end_guesses();
         self.state.memory.lambda.copy_from_slice(&self.ws.lambda);
         self.state.time = t + h;
         self.combine_explicit(&tableau.b[..tableau.stages], false, h);

@@ -82,12 +82,13 @@ impl System {
 
     /// Solves the index-1 equations at the current state and time: fills accelerations and λ.
     pub fn evaluate_dynamics(&mut self) {
+        self.ws.lambda.copy_from_slice(&self.state.memory.lambda);
         self.dynamics(true);
         self.state.memory.lambda.copy_from_slice(&self.ws.lambda);
     }
 
-    /// [`Self::evaluate_dynamics`]; with `refactorize` false the stored factorisation (from a
-    /// nearby state) is refined instead of rebuilt.
+    /// [`Self::evaluate_dynamics`] from the guess λ in `ws.lambda`; with `refactorize` false the
+    /// stored factorisation (from a nearby state) is refined instead of rebuilt.
     pub(crate) fn dynamics(&mut self, refactorize: bool) {
         self.evaluate_applied_forces();
         self.evaluate_rows();
@@ -108,13 +109,8 @@ impl System {
         let mut rhs = std::mem::take(&mut self.ws.rhs);
         self.jacobian_times(&self.ws.acc, |r, v| rhs[r] = v - self.ws.rows[r].gamma);
         let mut lambda = std::mem::take(&mut self.ws.lambda);
-        if refactorize && !exact {
-            lambda.copy_from_slice(&self.state.memory.lambda);
-        }
         let target =
             self.settings.refinement_tolerance * rhs.iter().map(|v| v * v).sum::<f64>().sqrt();
-        // With a factorisation from earlier poses, a solve outside the RK stages starts from λ at
-        // the end of the last step, not from what the workspace last solved.
         let start = if exact {
             SchurStart::Direct
         } else {

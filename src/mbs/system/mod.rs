@@ -340,7 +340,7 @@ impl System {
             acc: vec![[Vector3::zeros(); 2]; n],
             delta: vec![[Vector3::zeros(); 2]; n],
             stats: SolverStats::default(),
-            stages: StageStorage::new(&mechanism.initial, nx),
+            stages: StageStorage::new(&mechanism.initial, nx, nc),
         };
         let mut adjacent = Vec::new();
         for (ja, a) in mechanism.joints.iter().enumerate() {

@@ -6,6 +6,7 @@ use super::schur::SchurFactor;
 use super::{MbsError, System};
 use crate::mbs::body::{BodyState, BodyStates};
 use crate::mbs::dense::PivotedCholesky;
+use crate::mbs::integrator::HISTORY_SLOTS;
 use crate::mbs::signal::{HeldInput, Inputs};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
@@ -13,8 +14,9 @@ use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 pub type Pose = (Vector3<f64>, UnitQuaternion<f64>);
 
 /// What the next steps' constraint solves depend on besides the body states: the factorisation of
-/// S = Φ_q M⁻¹ Φ_qᵀ, the poses it was built at, its age in steps, and the multipliers the next
-/// step's first solve starts from.
+/// S = Φ_q M⁻¹ Φ_qᵀ, the poses it was built at, its age in steps, the multipliers the next
+/// step's first solve starts from, and the last steps' errors of the stage predictors of λ
+/// ([`crate::mbs::integrator`]) that the next step's guesses extrapolate.
 #[derive(Debug)]
 pub struct SolverMemory {
     pub(crate) schur: SchurFactor,
@@ -24,6 +26,12 @@ pub struct SolverMemory {
     pub(crate) age: u32,
     /// λ at the end of the last step (one per constraint row).
     pub(crate) lambda: Vec<f64>,
+    /// Per stage, the errors λ − predictor of its last steps, newest first
+    /// ([`crate::mbs::integrator::HISTORY_SLOTS`] vectors of one number per constraint row).
+    pub(crate) history: Vec<f64>,
+    /// How many of the last steps `history` holds (at most the deepest stage's), and their step.
+    pub(crate) history_steps: u32,
+    pub(crate) history_step: f64,
     /// A deserialized state: `schur` is to be rebuilt at `poses` when the state is restored.
     pub(crate) pending: bool,
 }
@@ -36,6 +44,9 @@ impl Clone for SolverMemory {
             poses: self.poses.clone(),
             age: self.age,
             lambda: self.lambda.clone(),
+            history: self.history.clone(),
+            history_steps: self.history_steps,
+            history_step: self.history_step,
             pending: self.pending,
         }
     }
@@ -52,6 +63,9 @@ impl SolverMemory {
         self.poses.clone_from(&source.poses);
         self.age = source.age;
         self.lambda.clone_from(&source.lambda);
+        self.history.clone_from(&source.history);
+        self.history_steps = source.history_steps;
+        self.history_step = source.history_step;
         self.pending = source.pending;
     }
 }
@@ -123,6 +137,9 @@ impl SystemState {
                 poses: Vec::with_capacity(n),
                 age: 0,
                 lambda: vec![0.0; constraints],
+                history: vec![0.0; HISTORY_SLOTS * constraints],
+                history_steps: 0,
+                history_step: 0.0,
                 pending: false,
             },
             violation: (0.0, 0.0),
@@ -135,7 +152,8 @@ impl SystemState {
 
     /// The state as a flat list of numbers (for serialised FMU states): the counts (bodies,
     /// inputs, continuous and discrete element states, constraints), time, bodies, held inputs,
-    /// element states, the factorisation's poses and age, λ, the violation. The factorisation
+    /// element states, the factorisation's poses and age, λ, the stage predictors' history (its
+    /// steps, their step size, its numbers), the violation. The factorisation
     /// itself is not written: restoring a state read with [`SystemState::from_values`] rebuilds
     /// it at the stored poses, bitwise the same.
     pub fn to_values(&self) -> Vec<f64> {
@@ -145,7 +163,9 @@ impl SystemState {
                 + self.continuous.len()
                 + self.discrete.len()
                 + POSE_LEN * self.memory.poses.len()
-                + self.memory.lambda.len(),
+                + self.memory.lambda.len()
+                + 2
+                + self.memory.history.len(),
         );
         for count in [
             self.bodies.len(),
@@ -182,6 +202,9 @@ impl SystemState {
         }
         v.push(f64::from(self.memory.age));
         v.extend_from_slice(&self.memory.lambda);
+        v.push(f64::from(self.memory.history_steps));
+        v.push(self.memory.history_step);
+        v.extend_from_slice(&self.memory.history);
         v.push(self.violation.0);
         v.push(self.violation.1);
         v
@@ -277,6 +300,14 @@ impl SystemState {
             return Err(bad(format!("factorisation age {age} is not a step count")));
         }
         let lambda = c.take(nc)?.to_vec();
+        let history_steps = c.take(1)?[0];
+        if !(0.0..=f64::from(u32::MAX)).contains(&history_steps) || history_steps.fract() != 0.0 {
+            return Err(bad(format!(
+                "stage predictor history of {history_steps} steps is not a step count"
+            )));
+        }
+        let history_step = c.take(1)?[0];
+        let history = c.take(HISTORY_SLOTS * nc)?.to_vec();
         let v = c.take(2)?;
         if !c.values.is_empty() {
             return Err(bad(format!(
@@ -297,6 +328,9 @@ impl SystemState {
                 poses,
                 age: age as u32,
                 lambda,
+                history,
+                history_steps: history_steps as u32,
+                history_step,
                 pending: factorized,
             },
             violation: (v[0], v[1]),
@@ -331,6 +365,9 @@ impl System {
         into.memory.poses.clone_from(&m.poses);
         into.memory.age = m.age;
         into.memory.lambda.clone_from(&m.lambda);
+        into.memory.history.clone_from(&m.history);
+        into.memory.history_steps = m.history_steps;
+        into.memory.history_step = m.history_step;
     }
 
     /// The current state.
@@ -348,6 +385,7 @@ impl System {
             && state.continuous.len() == s.continuous.len()
             && state.discrete.len() == s.discrete.len()
             && state.memory.lambda.len() == s.memory.lambda.len()
+            && state.memory.history.len() == s.memory.history.len()
             && state.memory.schur.dim() == s.memory.schur.dim()
             && (state.memory.poses.is_empty() || state.memory.poses.len() == s.bodies.len());
         if !compatible {
