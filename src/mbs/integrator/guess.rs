@@ -13,7 +13,8 @@
 //! coefficients' magnitudes (1, 3, 7). Measured on the 81-body chain of four-bar loops
 //! (sweeps over 1000 steps of 1 ms): the first stage's predictor lags by nothing and takes one
 //! step; the second lags by half a step (e ≈ 1e-2 of λ) and takes three; the others take two.
-//! The errors belong to one step size: a step of another size starts the history again.
+//! The errors belong to one step size: a step of another size (by more than 1e-6 of it) starts
+//! the history again.
 //! They are part of the state ([`crate::mbs::system::SolverMemory`]), so that a restored state
 //! continues bit-identically.
 use super::tableau::MAX_STAGES;
@@ -35,7 +36,9 @@ impl System {
     /// Starts the predictor history again unless it belongs to steps of size `h`.
     pub(super) fn begin_guesses(&mut self, h: f64) {
         let memory = &mut self.state.memory;
-        if memory.history_step.to_bits() != h.to_bits() {
+        // Hosts' clocks round the step (the car's to whole nanoseconds): equal to 1e-6 is the
+        // same step for the extrapolation.
+        if (memory.history_step - h).abs() > 1e-6 * h {
             memory.history_steps = 0;
             memory.history_step = h;
         }
