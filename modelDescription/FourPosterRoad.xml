@@ -117,13 +117,13 @@
     </ScalarVariable>
     <!-- index 15 -->
     <ScalarVariable name="run_length" valueReference="103" causality="parameter" variability="fixed"
-        description="Type 0: length of the generated run from the start time (the paper's runs: 12 s); after it the last noise sample is held and the posts settle">
+        description="Type 0: length of the generated run from the start time (the paper's runs: 12 s); after it the last noise sample is held and the posts settle. A scaled road (road_amplitude above 0) is scaled by its peak over the whole run, one pass at initialization: at most 100000 noise samples per wheel (100 s at 1 ms; longer runs are refused naming the limit); unscaled, the run is generated as time reaches it and has no limit">
       <Real unit="s" start="12.0" min="0.001" max="3600.0"/>
     </ScalarVariable>
     <!-- index 16 -->
     <ScalarVariable name="noise_interval" valueReference="104" causality="parameter" variability="fixed"
-        description="Type 0: sample interval of the white noise">
-      <Real unit="s" start="0.001" min="1e-5" max="1.0"/>
+        description="Type 0: sample interval of the white noise; at least 0.1 ms: a 10 kHz noise already lies two decades above the suspension's modes (wheel hop 10-15 Hz) and a rig's bandwidth, and the road costs one sample per interval (a 12 s run at 10 us generates 100 times the paper's 1 ms samples)">
+      <Real unit="s" start="0.001" min="1e-4" max="1.0"/>
     </ScalarVariable>
     <!-- index 17 -->
     <ScalarVariable name="rig_cutoff" valueReference="105" causality="parameter" variability="fixed"

@@ -173,12 +173,13 @@ impl Model for FourPosterRoad {
     fn initialize(&mut self, start_time: f64, logger: &Logger) -> Result<(), ModelError> {
         let road = four_poster::FourPosterRoad::new(&self.spec)
             .map_err(|reason| ModelError::Infeasible { reason })?;
-        if let four_poster::FourPosterRoad::WhiteNoise(noise) = &road {
+        if let four_poster::FourPosterRoad::WhiteNoise(noise) = &road
+            && let Some(peak) = noise.peak()
+        {
             logger.log_with(Status::Ok, "logModel", || {
                 format!(
-                    "white-noise road over {} s: largest |z| of the four posts {} m",
+                    "white-noise road over {} s: largest |z| of the four posts {peak} m",
                     self.spec.duration,
-                    noise.peak()
                 )
             });
         }

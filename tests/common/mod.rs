@@ -355,9 +355,10 @@ pub fn error_design(model: &str) -> Option<&'static [(&'static str, f64)]> {
         "DoubleWishbone" => &[("m1", 1500.0)],
         // All four corners on the centre line: no roll, no modal transform.
         "SuspensionController" => &[("y_FL", 0.0), ("y_FR", 0.0), ("y_RL", 0.0), ("y_RR", 0.0)],
-        // An hour of white noise at 10 µs: more samples than the road generates.
-        "FourPosterRoad" => &[("run_length", 3600.0), ("noise_interval", 1e-5)],
-        // The embedded road of an hour at 10 us: more samples than its generator makes (refused
+        // An hour of scaled white noise at 1 ms: more samples than the scaling's pass over
+        // the run takes.
+        "FourPosterRoad" => &[("run_length", 3600.0), ("noise_interval", 1e-3)],
+        // The embedded scaled road of an hour at 10 us: more samples than its generator scales (refused
         // at once; the softest springs, 1 kN/m, also fail, but only after 0.3 s of Newton
         // iterations, which fmi_memory's 1200 cycles per model cannot afford).
         "CarPlant" | "SemiActiveCar" => &[("run_length", 3600.0), ("noise_interval", 1e-5)],
