@@ -393,7 +393,8 @@ impl WhiteNoiseRoad {
 
     /// Runs the generators from the checkpoint of chunk `from` to the end of chunk `to` (or
     /// of the run), handing every node k with the four wheels' nodes to `visit` and recording
-    /// the checkpoint of every chunk entered that has none yet.
+    /// the checkpoint of every chunk entered that has none yet, the one after `to` included
+    /// (one sample more), so that the next chunk starts from its own.
     fn walk(
         &self,
         checkpoints: &mut Vec<[Cursor; 4]>,
@@ -413,6 +414,12 @@ impl WhiteNoiseRoad {
                 }
             }
             visit(k, &cursors.each_ref().map(|c| c.node));
+        }
+        if end <= self.last && end / CHUNK == checkpoints.len() {
+            for cursor in &mut cursors {
+                self.recurrence.advance(cursor);
+            }
+            checkpoints.push(cursors);
         }
     }
 }

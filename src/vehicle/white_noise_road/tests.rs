@@ -309,7 +309,8 @@ fn an_unscaled_road_generates_nothing_before_it_is_evaluated() {
     assert_eq!(road.lock().checkpoints.len(), 1);
     let z = road.eval(0.5);
     assert!(z.iter().all(|w| w[0].is_finite() && w[0] != 0.0));
-    assert_eq!(road.lock().checkpoints.len(), 0.5e5 as usize / CHUNK + 1);
+    // Those of the chunks up to the one of t = 0.5 s and of the next one, each generated once.
+    assert_eq!(road.lock().checkpoints.len(), 0.5e5 as usize / CHUNK + 2);
     // Back to the start: generated again from the first checkpoint, the same values.
     let early = road.eval(0.001);
     assert_eq!(road.eval(0.5), z);
