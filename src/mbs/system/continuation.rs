@@ -20,6 +20,11 @@ const MAX_SOLVES: usize = 400;
 /// keep all but 6 of the 187 quarter-car designs of 532 that 50 complete, at 70 % of the cost
 /// (12 kept 175).
 const STEP_ITERATIONS: usize = 20;
+/// A step's Newton solve gives up after this many iterations in a row that reach no smaller
+/// residual than the ones before: converging steps do so in at most 7 iterations, with at most
+/// two setbacks, while the steps that fail wander about a plateau (1e-3 to 1e-7 of the weight)
+/// for all their iterations, which made a stalled continuation of 35 solves cost 25 x 20.
+const STEP_PATIENCE: usize = 3;
 
 /// The value of a parameter at fraction `s` of the way from `from` to `to`.
 fn along(from: f64, to: f64, s: f64) -> f64 {
@@ -84,7 +89,7 @@ impl System {
                 self.set_parameter(p, along(from, to, next))?;
             }
             let outcome = self
-                .static_equilibrium_within(STEP_ITERATIONS)
+                .static_equilibrium_within(STEP_ITERATIONS, STEP_PATIENCE)
                 .and_then(|()| {
                     let turned = self
                         .state

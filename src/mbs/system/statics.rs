@@ -199,13 +199,16 @@ impl System {
     /// better than 2.7e-11 of the weight). A Newton iteration that makes the residual a million
     /// times the first one ends the solve at once (it diverges).
     pub fn static_equilibrium(&mut self) -> Result<(), MbsError> {
-        self.static_equilibrium_within(50)
+        self.static_equilibrium_within(50, usize::MAX)
     }
 
-    /// [`Self::static_equilibrium`] with at most `max_iterations` Newton iterations.
+    /// [`Self::static_equilibrium`] with at most `max_iterations` Newton iterations, given up
+    /// when `patience` iterations in a row bring the residual below none before them (Newton
+    /// that has stopped converging: it wanders about a plateau).
     pub(super) fn static_equilibrium_within(
         &mut self,
         max_iterations: usize,
+        patience: usize,
     ) -> Result<(), MbsError> {
         const DIVERGED: f64 = 1e6;
         self.assemble()?;
@@ -230,6 +233,7 @@ impl System {
         let mut force_tolerance = 1e-11 * scale;
         let mut first = f64::INFINITY;
         let mut residual = f64::INFINITY;
+        let (mut best, mut since_best) = (f64::INFINITY, 0);
         let mut iterations = 0;
         for iteration in 0..=max_iterations {
             iterations = iteration;
@@ -245,7 +249,15 @@ impl System {
             if iteration == 0 {
                 first = residual;
             }
-            if iteration == max_iterations || !residual.is_finite() || residual >= DIVERGED * first
+            if residual < best {
+                (best, since_best) = (residual, 0);
+            } else {
+                since_best += 1;
+            }
+            if iteration == max_iterations
+                || !residual.is_finite()
+                || residual >= DIVERGED * first
+                || since_best >= patience
             {
                 break;
             }
