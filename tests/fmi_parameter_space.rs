@@ -63,12 +63,7 @@ const TIME_BOUND: f64 = 10.0;
 /// to 0.23 s, 13x its 17 ms default run (docs/reliability.md).
 const INITIALIZATION_CEILING: f64 = 5.0;
 /// The FMUs whose initialization may take up to [`INITIALIZATION_CEILING`].
-const SLOW_INITIALIZATION: &[&str] = &[
-    "DoubleWishbone",
-    "FourPosterRoad",
-    "CarPlant",
-    "SemiActiveCar",
-];
+const SLOW_INITIALIZATION: &[&str] = &["DoubleWishbone", "CarPlant", "SemiActiveCar"];
 /// Repetitions of a timing (the fastest counts: one run can meet a busy machine).
 const REPEATS: usize = 3;
 

@@ -35,7 +35,9 @@ pub const DAMPER: &str = "damper";
 pub const TYRE: &str = "tyre";
 /// The static equilibrium of a design must lie within this suspension travel of the design
 /// position [m]: beyond it the linkage nears its dead point in bump (+0.333 m), where the arms
-/// carry the load without the spring, and the model has no bump or rebound stops.
+/// carry the load without the spring, and the model has no bump or rebound stops. Nor may it
+/// lie near a dead point inside it (the rebound one, near −0.22 m, where a long stiff spring
+/// can push the wheel): there the engine's pivot ratio falls below its singular threshold.
 pub const MAX_STATIC_TRAVEL: f64 = 0.3;
 /// Spring length at the design position |S1 − S4| [m].
 pub const SPRING_DESIGN_LENGTH: f64 = 0.45276925690687087;
@@ -285,12 +287,21 @@ impl QuarterCar {
             let s = system.states();
             let travel = (s.marker_position(&wheel_centre).z - s.body(chassis).position().z)
                 - design_relative_z;
+            let pivot = system.pivot_ratio();
             if travel.abs() > MAX_STATIC_TRAVEL {
                 Err(format!(
                     "the static equilibrium lies at {travel:.3} m of suspension travel, beyond \
                      the ±{MAX_STATIC_TRAVEL} m the spring carries the car through (at +0.333 m \
                      the linkage reaches its dead point, where the arms carry the load without \
                      the spring)"
+                ))
+            } else if system.near_singular() {
+                Err(format!(
+                    "the static equilibrium (travel {travel:.3} m) lies at the linkage's dead \
+                     point: its constraints are nearly dependent (pivot ratio {pivot:.1e}, below \
+                     {:.0e}), so the arms, not the spring, carry the load, and every step would \
+                     have to refactorise the linkage at every stage",
+                    system.settings.singular_pivot_ratio
                 ))
             } else {
                 Ok(())

@@ -123,6 +123,10 @@ const CAUSES: &[(&str, &[&str])] = &[
         &["assembly branch"],
     ),
     (
+        "equilibrium at the linkage's dead point",
+        &["nearly dependent"],
+    ),
+    (
         "no equilibrium found",
         &["static equilibrium", "equilibrium failed"],
     ),
