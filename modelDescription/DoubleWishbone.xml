@@ -233,8 +233,8 @@
     </ScalarVariable>
     <!-- index 37 -->
     <ScalarVariable name="max_step" valueReference="109" causality="parameter" variability="fixed"
-        description="Largest internal integration step; a communication step is split into equal substeps no longer than this, at most 100000 of them (a longer communication step is refused with fmi2Error); at least 0.2 ms: the 1 ms default is converged to a fraction of the validation tolerance, and smaller steps only multiply the computing time">
-      <Real unit="s" start="0.001" min="0.0002" max="0.1"/>
+        description="Largest internal integration step; a communication step is split into equal substeps no longer than this, at most 100000 of them (a longer communication step is refused with fmi2Error); at least 0.5 ms: the 1 ms default is converged to a fraction of the validation tolerance, and smaller steps only multiply the computing time (0.27 ms, four substeps per 1 ms step, made a hydraulic-damper run 8 to 13 times its default run)">
+      <Real unit="s" start="0.001" min="0.0005" max="0.1"/>
     </ScalarVariable>
     <!-- index 38 -->
     <ScalarVariable name="joint_a" valueReference="200" causality="parameter" variability="fixed"
