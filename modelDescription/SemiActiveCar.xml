@@ -292,8 +292,8 @@
     </ScalarVariable>
     <!-- index 47 -->
     <ScalarVariable name="knuckle_mass_front" valueReference="1006" causality="parameter" variability="fixed"
-        description="Mass of each front knuckle with its wheel">
-      <Real unit="kg" start="42.0" min="1.0" max="500.0"/>
+        description="Mass of each front knuckle with its wheel (tyre, rim, hub and brake); at least 10 kg: a car's wheel and knuckle weigh 20 to 50 kg (the default 42 kg), and a lighter one on the stiffest tyre (2 MN/m) and damper has wheel modes the explicit 1 ms multibody step does not integrate stably (designs with 1.7 kg knuckles ran unstable: body accelerations of 8e4 m/s^2, steps 31 times slower, or a failed projection)">
+      <Real unit="kg" start="42.0" min="10.0" max="500.0"/>
     </ScalarVariable>
     <!-- index 48 -->
     <ScalarVariable name="spring_stiffness_front" valueReference="1007" causality="parameter" variability="fixed"
@@ -352,8 +352,8 @@
     </ScalarVariable>
     <!-- index 59 -->
     <ScalarVariable name="knuckle_mass_rear" valueReference="1018" causality="parameter" variability="fixed"
-        description="Mass of each rear knuckle with its wheel">
-      <Real unit="kg" start="37.0" min="1.0" max="500.0"/>
+        description="Mass of each rear knuckle with its wheel (tyre, rim, hub and brake); at least 10 kg: a car's wheel and knuckle weigh 20 to 50 kg (the default 37 kg), and a lighter one on the stiffest tyre (2 MN/m) and damper has wheel modes the explicit 1 ms multibody step does not integrate stably (designs with 1.7 kg knuckles ran unstable: body accelerations of 8e4 m/s^2, steps 31 times slower, or a failed projection)">
+      <Real unit="kg" start="37.0" min="10.0" max="500.0"/>
     </ScalarVariable>
     <!-- index 60 -->
     <ScalarVariable name="spring_stiffness_rear" valueReference="1019" causality="parameter" variability="fixed"
@@ -442,8 +442,8 @@
     </ScalarVariable>
     <!-- index 77 -->
     <ScalarVariable name="hydraulic_friction" valueReference="1036" causality="parameter" variability="fixed"
-        description="Seal friction of the hydraulic dampers (damper_model 2)">
-      <Real unit="N" start="30.0" min="0.0" max="1000.0"/>
+        description="Seal friction of the hydraulic dampers (damper_model 2); at most 100 N, what the seals and guide of a passenger-car damper carry (20 to 100 N); the valves, calibrated to give the map's force less the friction, cannot take up a friction whose slope F / (0.02 m/s) at rest exceeds the map's (with the default map, the compression side's 2400 N s/m: 48 N), and such a design is refused naming the seal friction">
+      <Real unit="N" start="30.0" min="0.0" max="100.0"/>
     </ScalarVariable>
     <!-- index 78 -->
     <ScalarVariable name="valve_time_constant" valueReference="1100" causality="parameter" variability="fixed"
@@ -452,8 +452,8 @@
     </ScalarVariable>
     <!-- index 79 -->
     <ScalarVariable name="max_step" valueReference="1101" causality="parameter" variability="fixed"
-        description="Largest internal step of the multibody integration; a communication step is split into equal substeps no longer than this, at most 100000 of them (a longer communication step is refused with fmi2Error); at least 0.2 ms, five times finer than the 1 ms default: finer steps only multiply the computing time (each run of the parameter-space sweep must stay within ten times the default run)">
-      <Real unit="s" start="0.001" min="0.0002" max="0.01"/>
+        description="Largest internal step of the multibody integration; a communication step is split into equal substeps no longer than this, at most 100000 of them (a longer communication step is refused with fmi2Error); at least 0.2 ms, five times finer than the 1 ms default: finer steps only multiply the computing time (each run of the parameter-space sweep must stay within ten times the default run); at most 2 ms: the explicit stages of a longer step are unstable for the stiffer tyres, springs and dampers of the declared ranges (with 5 to 10 ms steps and 40 to 100 kN s/m dampers the constraint projection failed within the first 30 ms)">
+      <Real unit="s" start="0.001" min="0.0002" max="0.002"/>
     </ScalarVariable>
     <!-- index 80 -->
     <ScalarVariable name="speed" valueReference="1102" causality="parameter" variability="fixed"

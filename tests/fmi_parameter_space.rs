@@ -227,6 +227,8 @@ struct Tally {
     unnamed: Vec<String>,
     off_branch: Vec<String>,
     largest_branch: f64,
+    /// The largest |a_body_*| at the end of a completed run [m/s²].
+    largest_acceleration: f64,
     /// One message of each cause, printed with the summary.
     examples: BTreeMap<&'static str, String>,
 }
@@ -285,7 +287,22 @@ fn sweep(fmu: &Fmu, threads: usize) -> (String, Option<String>) {
     let runs = parallel_map(&all, threads, |d| run(fmu, &vars, d));
     let sweep_time = swept.elapsed().as_secs_f64();
     let mut tally = Tally::default();
+    let accelerations: Vec<usize> = common::real_outputs(fmu)
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.name.starts_with("a_body_"))
+        .map(|(k, _)| k)
+        .collect();
+    let listed = env::<u8>("PARAMETER_LIST") == Some(1);
     for (design, r) in all.iter().zip(&runs) {
+        if listed {
+            let named: Vec<String> = vars
+                .iter()
+                .zip(design)
+                .map(|(v, x)| format!("{}={x:.4e}", v.name))
+                .collect();
+            eprintln!("{model} design {} -> {:?}", named.join(" "), r.outcome);
+        }
         match &r.outcome {
             Outcome::Completed { outputs, branch } => {
                 assert!(
@@ -294,6 +311,9 @@ fn sweep(fmu: &Fmu, threads: usize) -> (String, Option<String>) {
                 );
                 let largest = branch.iter().fold(0.0, |m: f64, b| m.max(b.abs()));
                 tally.largest_branch = tally.largest_branch.max(largest);
+                for &k in &accelerations {
+                    tally.largest_acceleration = tally.largest_acceleration.max(outputs[k].abs());
+                }
                 if largest > branch_limit(&model) + 1e-9 {
                     tally.off_branch.push(format!("{design:?}: {branch:?}"));
                 }
@@ -365,8 +385,8 @@ fn sweep(fmu: &Fmu, threads: usize) -> (String, Option<String>) {
         sweep_time,
     );
     eprintln!(
-        "{model}: corners of {names:?}; largest |branch output| of a completed design {:.4} m",
-        tally.largest_branch
+        "{model}: corners of {names:?}; largest |branch output| of a completed design {:.4} m, largest final |a_body| {:.1} m/s^2",
+        tally.largest_branch, tally.largest_acceleration
     );
     for (c, message) in &tally.examples {
         eprintln!("{model}: {c}, e.g. {message:?}");

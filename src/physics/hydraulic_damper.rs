@@ -133,6 +133,46 @@ impl TwoChamber {
         self.piston_area() - self.rod_area()
     }
 
+    /// With the map valve law: whether the valves can give the map's force less the seal
+    /// friction at every speed, i.e. whether the valve characteristic g_v(v) = s g(i, v) −
+    /// F_fric tanh(v / v_c) rises with v on both sides at both ends of the current range (g is
+    /// affine in the normalised current, so is its slope). Where it falls, the valve flow jumps
+    /// with the pressure drop and the chambers' implicit stage cannot converge. Both slopes,
+    /// the map's and the friction's, fall with v ≥ 0, so on [a, b] g_v' ≥ g'(b) − F'(a): the
+    /// check holds on a grid of [0, 20 v_c] (beyond it the friction's slope is 1e-17 of its
+    /// value at 0). Err names the side, the current and the speed.
+    pub fn check_calibration(&self, map: &CvsaMap) -> Result<(), String> {
+        const INTERVALS: usize = 400;
+        if self.valve_law != ValveLaw::Map {
+            return Ok(());
+        }
+        let v_c = self.calibration_velocity;
+        let friction_slope = |v: f64| {
+            let t = (v / v_c).tanh();
+            self.friction * (1.0 - t * t) / v_c
+        };
+        for (side, name) in [(1.0, "rebound"), (map.compression_ratio, "compression")] {
+            for current in [map.current_min, map.current_max] {
+                for k in 0..INTERVALS {
+                    let (a, b) = (
+                        20.0 * v_c * k as f64 / INTERVALS as f64,
+                        20.0 * v_c * (k + 1) as f64 / INTERVALS as f64,
+                    );
+                    let map_slope = side * map.force_velocity_derivative(current, b);
+                    if !(map_slope > friction_slope(a)) {
+                        return Err(format!(
+                            "the seal friction ({} N) exceeds what the {name} valve can take up \
+                             at {current} A: the map's force less the friction falls with speed \
+                             between {a:.4} and {b:.4} m/s, so no valve opening gives the map",
+                            self.friction
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Reservoir gas pressure and its derivative with respect to the gas volume.
     pub fn gas(&self, volume: f64) -> (f64, f64) {
         let p = self.gas_pressure * (self.gas_volume / volume).powf(self.polytropic_exponent);

@@ -236,6 +236,10 @@ impl CvsaDamperElement {
                 self.name
             )));
         }
+        if self.model == DamperModel::Hydraulic {
+            h.check_calibration(m)
+                .map_err(|e| ParameterError(format!("damper '{}': {e}", self.name)))?;
+        }
         Ok(())
     }
 }

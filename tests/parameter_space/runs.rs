@@ -109,6 +109,7 @@ pub fn run(fmu: &Fmu, vars: &[ScalarVariable], design: &Design) -> Run {
 /// The causes a failure's message may name, for the summary: the first whose words it holds
 /// (the models name the cause in words: the log is all a host sees of it).
 const CAUSES: &[(&str, &[&str])] = &[
+    ("seal friction above the map's force", &["seal friction"]),
     (
         "road longer than the generator's limit",
         &["samples per wheel"],

@@ -291,3 +291,24 @@ fn orifice_valve_areas_follow_the_current() {
     // The base valve does not pass flow back from the reservoir.
     assert_eq!(d.base_valve(&MAP, 1.0, -dp), (0.0, 0.0));
 }
+
+#[test]
+fn a_seal_friction_steeper_than_the_map_at_rest_is_refused() {
+    // At rest the map's compression slope at the softest current is
+    // κ (F_k / v_k + c_h) = 0.5 (400 / 0.1 + 800) = 2400 N s/m; the friction's is F / v_c
+    // (v_c = 0.02 m/s): 2000 N s/m at 40 N passes, 3000 N s/m at 60 N does not.
+    let with = |friction| TwoChamber { friction, ..D };
+    assert_eq!(with(40.0).check_calibration(&MAP), Ok(()));
+    let refused = with(60.0).check_calibration(&MAP).unwrap_err();
+    assert!(
+        refused.contains("seal friction (60 N)")
+            && refused.contains("compression valve can take up at 0.3 A"),
+        "{refused}"
+    );
+    // The orifice law is not calibrated to the map.
+    let orifice = TwoChamber {
+        valve_law: ValveLaw::Orifice,
+        ..with(60.0)
+    };
+    assert_eq!(orifice.check_calibration(&MAP), Ok(()));
+}
