@@ -284,17 +284,10 @@ fn sweep(fmu: &Fmu, threads: usize) -> (String, Option<String>) {
         default_runs.iter().find(|(d, _)| *d == c).unwrap().1
     };
     let swept = std::time::Instant::now();
-    let runs = parallel_map(&all, threads, |d| run(fmu, &vars, d));
-    let sweep_time = swept.elapsed().as_secs_f64();
-    let mut tally = Tally::default();
-    let accelerations: Vec<usize> = common::real_outputs(fmu)
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.name.starts_with("a_body_"))
-        .map(|(k, _)| k)
-        .collect();
+    // PARAMETER_LIST=1: every design and how it ended, as it ends.
     let listed = env::<u8>("PARAMETER_LIST") == Some(1);
-    for (design, r) in all.iter().zip(&runs) {
+    let runs = parallel_map(&all, threads, |design| {
+        let r = run(fmu, &vars, design);
         if listed {
             let named: Vec<String> = vars
                 .iter()
@@ -303,6 +296,17 @@ fn sweep(fmu: &Fmu, threads: usize) -> (String, Option<String>) {
                 .collect();
             eprintln!("{model} design {} -> {:?}", named.join(" "), r.outcome);
         }
+        r
+    });
+    let sweep_time = swept.elapsed().as_secs_f64();
+    let mut tally = Tally::default();
+    let accelerations: Vec<usize> = common::real_outputs(fmu)
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.name.starts_with("a_body_"))
+        .map(|(k, _)| k)
+        .collect();
+    for (design, r) in all.iter().zip(&runs) {
         match &r.outcome {
             Outcome::Completed { outputs, branch } => {
                 assert!(
