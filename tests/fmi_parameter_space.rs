@@ -15,7 +15,8 @@
 //! Designs per FMU: 500 hypercube designs, fewer in CI where they do not fit its budget
 //! ([`DESIGNS_CI`]); `PARAMETER_ALL=1` runs 500 for every FMU, `PARAMETER_DESIGNS=n` sets n for every
 //! FMU, `PARAMETER_ONLY=Model` sweeps one FMU, `PARAMETER_THREADS` the worker threads (default:
-//! every core). The summary table is printed (`-- --nocapture`) and kept in
+//! every core), `PARAMETER_LIST=1` prints every design (`name=value` pairs) and how it ended, as
+//! it ends. The summary table is printed (`-- --nocapture`) and kept in
 //! `docs/reliability.md`:
 //!
 //! ```sh
