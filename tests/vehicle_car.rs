@@ -126,3 +126,33 @@ fn a_wheel_lifting_off_stays_finite_and_the_tyre_never_pulls() {
     println!("front left off the post in {lifted} of 2000 steps");
     assert!(lifted > 50, "{lifted}");
 }
+
+#[test]
+fn a_chassis_of_a_few_centimetres_radius_of_gyration_is_refused_naming_the_axis() {
+    // A 9530 kg chassis with I_yy = 11 kg m²: √(11 / 9530) = 0.034 m in pitch, below the
+    // 0.3 m of any car body; roll √(600 / 9530) = 0.251 m too, so pitch alone is moved with
+    // I_xx raised: √(3000 / 9530) = 0.561 m.
+    let values = [
+        ("chassis.mass", 9530.0),
+        ("chassis.inertia.xx", 3000.0),
+        ("chassis.inertia.yy", 11.0),
+        ("chassis.inertia.zz", 12_000.0),
+    ];
+    let Err(e) = Car::build(&CarStructure::default(), &values, [0.0; 4]) else {
+        panic!("a 3 cm radius of gyration was accepted");
+    };
+    let message = e.to_string();
+    assert!(
+        message.contains("radius of gyration about y (pitch) is 0.034 m"),
+        "{message}"
+    );
+    // The default body (0.60, 1.30, 1.37 m) is a car's.
+    assert!(
+        Car::build(
+            &CarStructure::default(),
+            &[("chassis.mass", 1660.0)],
+            [0.0; 4]
+        )
+        .is_ok()
+    );
+}

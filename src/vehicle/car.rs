@@ -32,6 +32,52 @@ pub const CORNERS: [&str; 4] = ["FL", "FR", "RL", "RR"];
 /// carrying the load.
 pub const MAX_STATIC_RATTLE: f64 = 0.15;
 
+/// The smallest radius of gyration √(I/m) of the chassis about each of its axes [m] a design may
+/// have. A car body spans its track (about 1.5 m) and wheelbase (about 2.8 m): real cars' are
+/// 0.5 to 0.7 m in roll and 1.1 to 1.5 m in pitch and yaw (the default 0.60, 1.30, 1.37 m). The
+/// declared mass and inertia ranges, drawn independently, admit bodies of a few centimetres
+/// (a 9530 kg chassis with I_yy = 11 kg m²): their pitch or roll modes lie far above a car's,
+/// at the explicit step's stability limit, and such runs ended with corner accelerations of
+/// 300 to 1500 m/s² on a 2 to 15 cm road.
+pub const MIN_CHASSIS_GYRATION: f64 = 0.3;
+
+/// A chassis whose radius of gyration about an axis is below [`MIN_CHASSIS_GYRATION`] is
+/// refused, naming the axis; `values` override the mechanism's mass and inertia.
+fn check_chassis_gyration(
+    system: &System,
+    chassis: usize,
+    values: &[(&str, f64)],
+) -> Result<(), FileError> {
+    let body = &system.bodies()[chassis];
+    let value = |path: &str, default: f64| {
+        values
+            .iter()
+            .rev()
+            .find(|(p, _)| *p == path)
+            .map_or(default, |&(_, v)| v)
+    };
+    let mass = value("chassis.mass", body.mass);
+    for (k, axis) in ["x (roll)", "y (pitch)", "z (yaw)"].iter().enumerate() {
+        let path = [
+            "chassis.inertia.xx",
+            "chassis.inertia.yy",
+            "chassis.inertia.zz",
+        ][k];
+        let radius = (value(path, body.inertia[(k, k)]) / mass).sqrt();
+        if !(radius >= MIN_CHASSIS_GYRATION) {
+            return Err(FileError::Model(MbsError::Parameter {
+                path: path.to_string(),
+                reason: format!(
+                    "the chassis' radius of gyration about {axis} is {radius:.3} m, below \
+                     {MIN_CHASSIS_GYRATION} m: not a car body (a car's are 0.5 to 1.5 m), its \
+                     body modes beyond what the multibody step integrates"
+                ),
+            }));
+        }
+    }
+    Ok(())
+}
+
 /// The length S1-S4 of the coil-over whose damper is force `damper` (NaN if it is none).
 fn coil_over_length(system: &System, damper: usize) -> f64 {
     system
@@ -145,6 +191,7 @@ impl Car {
         let chassis = system
             .body_index("chassis")
             .ok_or_else(|| missing("a body \"chassis\""))?;
+        check_chassis_gyration(&system, chassis, values)?;
         let point = |name: &str| {
             file.points
                 .get(name)

@@ -110,6 +110,7 @@ pub fn run(fmu: &Fmu, vars: &[ScalarVariable], design: &Design) -> Run {
 /// (the models name the cause in words: the log is all a host sees of it).
 const CAUSES: &[(&str, &[&str])] = &[
     ("seal friction above the map's force", &["seal friction"]),
+    ("chassis not a car body", &["radius of gyration"]),
     (
         "road longer than the generator's limit",
         &["samples per wheel"],
