@@ -159,7 +159,7 @@ impl TwoChamber {
                         20.0 * v_c * (k + 1) as f64 / INTERVALS as f64,
                     );
                     let map_slope = side * map.force_velocity_derivative(current, b);
-                    if !(map_slope > friction_slope(a)) {
+                    if map_slope.is_nan() || map_slope <= friction_slope(a) {
                         return Err(format!(
                             "the seal friction ({} N) exceeds what the {name} valve can take up \
                              at {current} A: the map's force less the friction falls with speed \

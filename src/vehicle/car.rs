@@ -64,7 +64,7 @@ fn check_chassis_gyration(
             "chassis.inertia.zz",
         ][k];
         let radius = (value(path, body.inertia[(k, k)]) / mass).sqrt();
-        if !(radius >= MIN_CHASSIS_GYRATION) {
+        if radius.is_nan() || radius < MIN_CHASSIS_GYRATION {
             return Err(FileError::Model(MbsError::Parameter {
                 path: path.to_string(),
                 reason: format!(
