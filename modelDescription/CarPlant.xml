@@ -300,23 +300,23 @@
     </ScalarVariable>
     <!-- index 49 -->
     <ScalarVariable name="chassis_mass" valueReference="1000" causality="parameter" variability="fixed"
-        description="Mass of the chassis (the sprung body)">
-      <Real unit="kg" start="1660.0" min="100.0" max="10000.0"/>
+        description="Mass of the chassis (the sprung body); 300 to 5000 kg, from a quadricycle&apos;s body to a heavy SUV&apos;s (a car&apos;s is 700 to 3000 kg)">
+      <Real unit="kg" start="1660.0" min="300.0" max="5000.0"/>
     </ScalarVariable>
     <!-- index 50 -->
     <ScalarVariable name="chassis_Ixx" valueReference="1001" causality="parameter" variability="fixed"
-        description="Principal moment of inertia I_xx of the chassis about its CoG; with chassis_mass, a radius of gyration sqrt(I_xx / chassis_mass) below 0.3 m is refused naming it: not a car body (a car&apos;s are 0.5 to 0.7 m in roll, 1.1 to 1.5 m in pitch and yaw; such bodies&apos; modes lie beyond what the multibody step integrates, their runs ended with corner accelerations of 300 to 1500 m/s^2)">
-      <Real unit="kg.m2" start="600.0" min="10.0" max="50000.0"/>
+        description="Principal moment of inertia I_xx of the chassis about its CoG, 150 to 3000 kg m2 (cars: 250 to 1200); with chassis_mass, a radius of gyration sqrt(I_xx / chassis_mass) below 0.3 m is refused naming it: not a car body (a car&apos;s are 0.5 to 0.7 m in roll, 1.1 to 1.5 m in pitch and yaw; such bodies&apos; modes lie beyond what the multibody step integrates, their runs ended with corner accelerations of 300 to 1500 m/s^2)">
+      <Real unit="kg.m2" start="600.0" min="150.0" max="3000.0"/>
     </ScalarVariable>
     <!-- index 51 -->
     <ScalarVariable name="chassis_Iyy" valueReference="1002" causality="parameter" variability="fixed"
-        description="Principal moment of inertia I_yy of the chassis about its CoG; with chassis_mass, a radius of gyration sqrt(I_yy / chassis_mass) below 0.3 m is refused naming it: not a car body (a car&apos;s are 0.5 to 0.7 m in roll, 1.1 to 1.5 m in pitch and yaw; such bodies&apos; modes lie beyond what the multibody step integrates, their runs ended with corner accelerations of 300 to 1500 m/s^2)">
-      <Real unit="kg.m2" start="2800.0" min="10.0" max="50000.0"/>
+        description="Principal moment of inertia I_yy of the chassis about its CoG, 500 to 15000 kg m2 (cars: 800 to 6000); with chassis_mass, a radius of gyration sqrt(I_yy / chassis_mass) below 0.3 m is refused naming it: not a car body (a car&apos;s are 0.5 to 0.7 m in roll, 1.1 to 1.5 m in pitch and yaw; such bodies&apos; modes lie beyond what the multibody step integrates, their runs ended with corner accelerations of 300 to 1500 m/s^2)">
+      <Real unit="kg.m2" start="2800.0" min="500.0" max="15000.0"/>
     </ScalarVariable>
     <!-- index 52 -->
     <ScalarVariable name="chassis_Izz" valueReference="1003" causality="parameter" variability="fixed"
-        description="Principal moment of inertia I_zz of the chassis about its CoG; with chassis_mass, a radius of gyration sqrt(I_zz / chassis_mass) below 0.3 m is refused naming it: not a car body (a car&apos;s are 0.5 to 0.7 m in roll, 1.1 to 1.5 m in pitch and yaw; such bodies&apos; modes lie beyond what the multibody step integrates, their runs ended with corner accelerations of 300 to 1500 m/s^2)">
-      <Real unit="kg.m2" start="3100.0" min="10.0" max="50000.0"/>
+        description="Principal moment of inertia I_zz of the chassis about its CoG, 500 to 15000 kg m2 (cars: 900 to 7000); with chassis_mass, a radius of gyration sqrt(I_zz / chassis_mass) below 0.3 m is refused naming it: not a car body (a car&apos;s are 0.5 to 0.7 m in roll, 1.1 to 1.5 m in pitch and yaw; such bodies&apos; modes lie beyond what the multibody step integrates, their runs ended with corner accelerations of 300 to 1500 m/s^2)">
+      <Real unit="kg.m2" start="3100.0" min="500.0" max="15000.0"/>
     </ScalarVariable>
     <!-- index 53 -->
     <ScalarVariable name="lower_arm_mass_front" valueReference="1004" causality="parameter" variability="fixed"
