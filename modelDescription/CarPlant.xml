@@ -330,8 +330,8 @@
     </ScalarVariable>
     <!-- index 55 -->
     <ScalarVariable name="knuckle_mass_front" valueReference="1006" causality="parameter" variability="fixed"
-        description="Mass of each front knuckle with its wheel (tyre, rim, hub and brake); at least 10 kg: a car's wheel and knuckle weigh 20 to 50 kg (the default 42 kg), and a lighter one on the stiffest tyre (2 MN/m) and damper has wheel modes the explicit 1 ms multibody step does not integrate stably (designs with 1.7 kg knuckles ran unstable: body accelerations of 8e4 m/s^2, steps 31 times slower, or a failed projection)">
-      <Real unit="kg" start="42.0" min="10.0" max="500.0"/>
+        description="Mass of each front knuckle with its wheel (tyre, rim, hub and brake); 10 to 150 kg (the heaviest SUVs&apos; are below 100 kg; wheels of 144 to 390 kg under a 241 to 2010 kg body ran to corner accelerations of 55 to 1500 m/s^2); at least 10 kg: a car's wheel and knuckle weigh 20 to 50 kg (the default 42 kg), and a lighter one on the stiffest tyre (2 MN/m) and damper has wheel modes the explicit 1 ms multibody step does not integrate stably (designs with 1.7 kg knuckles ran unstable: body accelerations of 8e4 m/s^2, steps 31 times slower, or a failed projection)">
+      <Real unit="kg" start="42.0" min="10.0" max="150.0"/>
     </ScalarVariable>
     <!-- index 56 -->
     <ScalarVariable name="spring_stiffness_front" valueReference="1007" causality="parameter" variability="fixed"
@@ -365,8 +365,8 @@
     </ScalarVariable>
     <!-- index 62 -->
     <ScalarVariable name="tyre_horizontal_stiffness_front" valueReference="1013" causality="parameter" variability="fixed"
-        description="Horizontal (x and y) stiffness that holds each front wheel centre on the rig">
-      <Real unit="N/m" start="100000.0" min="0.0" max="10000000.0"/>
+        description="Horizontal (x and y) stiffness that holds each front wheel centre on the rig; at most 1 MN/m, ten times the default and several times a tyre&apos;s lateral stiffness (0.1 to 0.3 MN/m): with 9 to 10 MN/m, heavy wheels and a light body the rig&apos;s horizontal springs drove corner accelerations of 55 to 1500 m/s^2">
+      <Real unit="N/m" start="100000.0" min="0.0" max="1000000.0"/>
     </ScalarVariable>
     <!-- index 63 -->
     <ScalarVariable name="tyre_horizontal_damping_front" valueReference="1014" causality="parameter" variability="fixed"
@@ -390,8 +390,8 @@
     </ScalarVariable>
     <!-- index 67 -->
     <ScalarVariable name="knuckle_mass_rear" valueReference="1018" causality="parameter" variability="fixed"
-        description="Mass of each rear knuckle with its wheel (tyre, rim, hub and brake); at least 10 kg: a car's wheel and knuckle weigh 20 to 50 kg (the default 37 kg), and a lighter one on the stiffest tyre (2 MN/m) and damper has wheel modes the explicit 1 ms multibody step does not integrate stably (designs with 1.7 kg knuckles ran unstable: body accelerations of 8e4 m/s^2, steps 31 times slower, or a failed projection)">
-      <Real unit="kg" start="37.0" min="10.0" max="500.0"/>
+        description="Mass of each rear knuckle with its wheel (tyre, rim, hub and brake); 10 to 150 kg (the heaviest SUVs&apos; are below 100 kg; wheels of 144 to 390 kg under a 241 to 2010 kg body ran to corner accelerations of 55 to 1500 m/s^2); at least 10 kg: a car's wheel and knuckle weigh 20 to 50 kg (the default 37 kg), and a lighter one on the stiffest tyre (2 MN/m) and damper has wheel modes the explicit 1 ms multibody step does not integrate stably (designs with 1.7 kg knuckles ran unstable: body accelerations of 8e4 m/s^2, steps 31 times slower, or a failed projection)">
+      <Real unit="kg" start="37.0" min="10.0" max="150.0"/>
     </ScalarVariable>
     <!-- index 68 -->
     <ScalarVariable name="spring_stiffness_rear" valueReference="1019" causality="parameter" variability="fixed"
@@ -425,8 +425,8 @@
     </ScalarVariable>
     <!-- index 74 -->
     <ScalarVariable name="tyre_horizontal_stiffness_rear" valueReference="1025" causality="parameter" variability="fixed"
-        description="Horizontal (x and y) stiffness that holds each rear wheel centre on the rig">
-      <Real unit="N/m" start="100000.0" min="0.0" max="10000000.0"/>
+        description="Horizontal (x and y) stiffness that holds each rear wheel centre on the rig; at most 1 MN/m, ten times the default and several times a tyre&apos;s lateral stiffness (0.1 to 0.3 MN/m): with 9 to 10 MN/m, heavy wheels and a light body the rig&apos;s horizontal springs drove corner accelerations of 55 to 1500 m/s^2">
+      <Real unit="N/m" start="100000.0" min="0.0" max="1000000.0"/>
     </ScalarVariable>
     <!-- index 75 -->
     <ScalarVariable name="tyre_horizontal_damping_rear" valueReference="1026" causality="parameter" variability="fixed"
