@@ -345,8 +345,8 @@
     </ScalarVariable>
     <!-- index 58 -->
     <ScalarVariable name="damping_front" valueReference="1009" causality="parameter" variability="fixed"
-        description="Coefficient of each front linear damper (damper_model 0)">
-      <Real unit="N.s/m" start="5960.0" min="0.0" max="100000.0"/>
+        description="Coefficient of each front linear damper (damper_model 0); at most 30 kN s/m, five times the default: a car damper&apos;s is 1 to 10 kN s/m, and 40 to 100 kN s/m at the longer steps made the explicit multibody step fail its projection">
+      <Real unit="N.s/m" start="5960.0" min="0.0" max="30000.0"/>
     </ScalarVariable>
     <!-- index 59 -->
     <ScalarVariable name="tyre_stiffness_front" valueReference="1010" causality="parameter" variability="fixed"
@@ -405,8 +405,8 @@
     </ScalarVariable>
     <!-- index 70 -->
     <ScalarVariable name="damping_rear" valueReference="1021" causality="parameter" variability="fixed"
-        description="Coefficient of each rear linear damper (damper_model 0)">
-      <Real unit="N.s/m" start="5250.0" min="0.0" max="100000.0"/>
+        description="Coefficient of each rear linear damper (damper_model 0); at most 30 kN s/m (see damping_front)">
+      <Real unit="N.s/m" start="5250.0" min="0.0" max="30000.0"/>
     </ScalarVariable>
     <!-- index 71 -->
     <ScalarVariable name="tyre_stiffness_rear" valueReference="1022" causality="parameter" variability="fixed"
@@ -440,33 +440,33 @@
     </ScalarVariable>
     <!-- index 77 -->
     <ScalarVariable name="map_knee_force_soft" valueReference="1028" causality="parameter" variability="fixed"
-        description="Knee force of the CVSA map at the softest current (rebound)">
-      <Real unit="N" start="400.0" min="0.0" max="50000.0"/>
+        description="Knee force of the CVSA map at the softest current (rebound); at most 10 kN: a production CVSA damper&apos;s knee forces are 0.2 to 6 kN; with 20 to 44 kN knees at 1 to 20 mm/s (up to 130 kN in compression) the damper acts as a dry friction that locks the suspension and the corner accelerations reached 150 to 230 m/s^2">
+      <Real unit="N" start="400.0" min="0.0" max="10000.0"/>
     </ScalarVariable>
     <!-- index 78 -->
     <ScalarVariable name="map_knee_force_hard" valueReference="1029" causality="parameter" variability="fixed"
-        description="Knee force of the CVSA map at the hardest current (rebound)">
-      <Real unit="N" start="3000.0" min="0.0" max="50000.0"/>
+        description="Knee force of the CVSA map at the hardest current (rebound); at most 10 kN (see map_knee_force_soft)">
+      <Real unit="N" start="3000.0" min="0.0" max="10000.0"/>
     </ScalarVariable>
     <!-- index 79 -->
     <ScalarVariable name="map_slope_soft" valueReference="1030" causality="parameter" variability="fixed"
-        description="High-speed slope of the CVSA map at the softest current">
-      <Real unit="N.s/m" start="800.0" min="1.0" max="100000.0"/>
+        description="High-speed slope of the CVSA map at the softest current; at most 30 kN s/m, five times a stiff car damper&apos;s (a car&apos;s 0.5 to 6 kN s/m)">
+      <Real unit="N.s/m" start="800.0" min="1.0" max="30000.0"/>
     </ScalarVariable>
     <!-- index 80 -->
     <ScalarVariable name="map_slope_hard" valueReference="1031" causality="parameter" variability="fixed"
-        description="High-speed slope of the CVSA map at the hardest current">
-      <Real unit="N.s/m" start="3000.0" min="1.0" max="100000.0"/>
+        description="High-speed slope of the CVSA map at the hardest current; at most 30 kN s/m (see map_slope_soft)">
+      <Real unit="N.s/m" start="3000.0" min="1.0" max="30000.0"/>
     </ScalarVariable>
     <!-- index 81 -->
     <ScalarVariable name="map_knee_velocity" valueReference="1032" causality="parameter" variability="fixed"
-        description="Knee velocity of the CVSA map">
-      <Real unit="m/s" start="0.1" min="0.001" max="10.0"/>
+        description="Knee velocity of the CVSA map; 0.01 to 1 m/s (a CVSA valve&apos;s knee lies at 0.05 to 0.3 m/s; below 10 mm/s the knee force acts as a dry friction, see map_knee_force_soft)">
+      <Real unit="m/s" start="0.1" min="0.01" max="1.0"/>
     </ScalarVariable>
     <!-- index 82 -->
     <ScalarVariable name="map_compression_ratio" valueReference="1033" causality="parameter" variability="fixed"
-        description="Compression force of the CVSA map relative to rebound">
-      <Real unit="1" start="0.5" min="0.01" max="10.0"/>
+        description="Compression force of the CVSA map relative to rebound; 0.2 to 3 (car dampers&apos; compression forces are 0.3 to 1 times their rebound forces)">
+      <Real unit="1" start="0.5" min="0.2" max="3.0"/>
     </ScalarVariable>
     <!-- index 83 -->
     <ScalarVariable name="hydraulic_gas_pressure" valueReference="1034" causality="parameter" variability="fixed"
