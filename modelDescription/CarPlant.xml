@@ -300,23 +300,23 @@
     </ScalarVariable>
     <!-- index 49 -->
     <ScalarVariable name="chassis_mass" valueReference="1000" causality="parameter" variability="fixed"
-        description="Mass of the chassis (the sprung body)">
-      <Real unit="kg" start="1660.0" min="100.0" max="10000.0"/>
+        description="Mass of the chassis (the sprung body); 300 to 5000 kg, from a quadricycle&apos;s body to a heavy SUV&apos;s (a car&apos;s is 700 to 3000 kg)">
+      <Real unit="kg" start="1660.0" min="300.0" max="5000.0"/>
     </ScalarVariable>
     <!-- index 50 -->
     <ScalarVariable name="chassis_Ixx" valueReference="1001" causality="parameter" variability="fixed"
-        description="Principal moment of inertia I_xx of the chassis about its CoG">
-      <Real unit="kg.m2" start="600.0" min="10.0" max="50000.0"/>
+        description="Principal moment of inertia I_xx of the chassis about its CoG, 150 to 3000 kg m2 (cars: 250 to 1200); with chassis_mass, a radius of gyration sqrt(I_xx / chassis_mass) below 0.3 m is refused naming it: not a car body (a car&apos;s are 0.5 to 0.7 m in roll, 1.1 to 1.5 m in pitch and yaw; such bodies&apos; modes lie beyond what the multibody step integrates, their runs ended with corner accelerations of 300 to 1500 m/s^2)">
+      <Real unit="kg.m2" start="600.0" min="150.0" max="3000.0"/>
     </ScalarVariable>
     <!-- index 51 -->
     <ScalarVariable name="chassis_Iyy" valueReference="1002" causality="parameter" variability="fixed"
-        description="Principal moment of inertia I_yy of the chassis about its CoG">
-      <Real unit="kg.m2" start="2800.0" min="10.0" max="50000.0"/>
+        description="Principal moment of inertia I_yy of the chassis about its CoG, 500 to 15000 kg m2 (cars: 800 to 6000); with chassis_mass, a radius of gyration sqrt(I_yy / chassis_mass) below 0.3 m is refused naming it: not a car body (a car&apos;s are 0.5 to 0.7 m in roll, 1.1 to 1.5 m in pitch and yaw; such bodies&apos; modes lie beyond what the multibody step integrates, their runs ended with corner accelerations of 300 to 1500 m/s^2)">
+      <Real unit="kg.m2" start="2800.0" min="500.0" max="15000.0"/>
     </ScalarVariable>
     <!-- index 52 -->
     <ScalarVariable name="chassis_Izz" valueReference="1003" causality="parameter" variability="fixed"
-        description="Principal moment of inertia I_zz of the chassis about its CoG">
-      <Real unit="kg.m2" start="3100.0" min="10.0" max="50000.0"/>
+        description="Principal moment of inertia I_zz of the chassis about its CoG, 500 to 15000 kg m2 (cars: 900 to 7000); with chassis_mass, a radius of gyration sqrt(I_zz / chassis_mass) below 0.3 m is refused naming it: not a car body (a car&apos;s are 0.5 to 0.7 m in roll, 1.1 to 1.5 m in pitch and yaw; such bodies&apos; modes lie beyond what the multibody step integrates, their runs ended with corner accelerations of 300 to 1500 m/s^2)">
+      <Real unit="kg.m2" start="3100.0" min="500.0" max="15000.0"/>
     </ScalarVariable>
     <!-- index 53 -->
     <ScalarVariable name="lower_arm_mass_front" valueReference="1004" causality="parameter" variability="fixed"
@@ -330,8 +330,8 @@
     </ScalarVariable>
     <!-- index 55 -->
     <ScalarVariable name="knuckle_mass_front" valueReference="1006" causality="parameter" variability="fixed"
-        description="Mass of each front knuckle with its wheel">
-      <Real unit="kg" start="42.0" min="1.0" max="500.0"/>
+        description="Mass of each front knuckle with its wheel (tyre, rim, hub and brake); 10 to 150 kg (the heaviest SUVs&apos; are below 100 kg; wheels of 144 to 390 kg under a 241 to 2010 kg body ran to corner accelerations of 55 to 1500 m/s^2); at least 10 kg: a car's wheel and knuckle weigh 20 to 50 kg (the default 42 kg), and a lighter one on the stiffest tyre (2 MN/m) and damper has wheel modes the explicit 1 ms multibody step does not integrate stably (designs with 1.7 kg knuckles ran unstable: body accelerations of 8e4 m/s^2, steps 31 times slower, or a failed projection)">
+      <Real unit="kg" start="42.0" min="10.0" max="150.0"/>
     </ScalarVariable>
     <!-- index 56 -->
     <ScalarVariable name="spring_stiffness_front" valueReference="1007" causality="parameter" variability="fixed"
@@ -345,8 +345,8 @@
     </ScalarVariable>
     <!-- index 58 -->
     <ScalarVariable name="damping_front" valueReference="1009" causality="parameter" variability="fixed"
-        description="Coefficient of each front linear damper (damper_model 0)">
-      <Real unit="N.s/m" start="5960.0" min="0.0" max="100000.0"/>
+        description="Coefficient of each front linear damper (damper_model 0); at most 30 kN s/m, five times the default: a car damper&apos;s is 1 to 10 kN s/m, and 40 to 100 kN s/m at the longer steps made the explicit multibody step fail its projection">
+      <Real unit="N.s/m" start="5960.0" min="0.0" max="30000.0"/>
     </ScalarVariable>
     <!-- index 59 -->
     <ScalarVariable name="tyre_stiffness_front" valueReference="1010" causality="parameter" variability="fixed"
@@ -365,8 +365,8 @@
     </ScalarVariable>
     <!-- index 62 -->
     <ScalarVariable name="tyre_horizontal_stiffness_front" valueReference="1013" causality="parameter" variability="fixed"
-        description="Horizontal (x and y) stiffness that holds each front wheel centre on the rig">
-      <Real unit="N/m" start="100000.0" min="0.0" max="10000000.0"/>
+        description="Horizontal (x and y) stiffness that holds each front wheel centre on the rig; at most 1 MN/m, ten times the default and several times a tyre&apos;s lateral stiffness (0.1 to 0.3 MN/m): with 9 to 10 MN/m, heavy wheels and a light body the rig&apos;s horizontal springs drove corner accelerations of 55 to 1500 m/s^2">
+      <Real unit="N/m" start="100000.0" min="0.0" max="1000000.0"/>
     </ScalarVariable>
     <!-- index 63 -->
     <ScalarVariable name="tyre_horizontal_damping_front" valueReference="1014" causality="parameter" variability="fixed"
@@ -390,8 +390,8 @@
     </ScalarVariable>
     <!-- index 67 -->
     <ScalarVariable name="knuckle_mass_rear" valueReference="1018" causality="parameter" variability="fixed"
-        description="Mass of each rear knuckle with its wheel">
-      <Real unit="kg" start="37.0" min="1.0" max="500.0"/>
+        description="Mass of each rear knuckle with its wheel (tyre, rim, hub and brake); 10 to 150 kg (the heaviest SUVs&apos; are below 100 kg; wheels of 144 to 390 kg under a 241 to 2010 kg body ran to corner accelerations of 55 to 1500 m/s^2); at least 10 kg: a car's wheel and knuckle weigh 20 to 50 kg (the default 37 kg), and a lighter one on the stiffest tyre (2 MN/m) and damper has wheel modes the explicit 1 ms multibody step does not integrate stably (designs with 1.7 kg knuckles ran unstable: body accelerations of 8e4 m/s^2, steps 31 times slower, or a failed projection)">
+      <Real unit="kg" start="37.0" min="10.0" max="150.0"/>
     </ScalarVariable>
     <!-- index 68 -->
     <ScalarVariable name="spring_stiffness_rear" valueReference="1019" causality="parameter" variability="fixed"
@@ -405,8 +405,8 @@
     </ScalarVariable>
     <!-- index 70 -->
     <ScalarVariable name="damping_rear" valueReference="1021" causality="parameter" variability="fixed"
-        description="Coefficient of each rear linear damper (damper_model 0)">
-      <Real unit="N.s/m" start="5250.0" min="0.0" max="100000.0"/>
+        description="Coefficient of each rear linear damper (damper_model 0); at most 30 kN s/m (see damping_front)">
+      <Real unit="N.s/m" start="5250.0" min="0.0" max="30000.0"/>
     </ScalarVariable>
     <!-- index 71 -->
     <ScalarVariable name="tyre_stiffness_rear" valueReference="1022" causality="parameter" variability="fixed"
@@ -425,8 +425,8 @@
     </ScalarVariable>
     <!-- index 74 -->
     <ScalarVariable name="tyre_horizontal_stiffness_rear" valueReference="1025" causality="parameter" variability="fixed"
-        description="Horizontal (x and y) stiffness that holds each rear wheel centre on the rig">
-      <Real unit="N/m" start="100000.0" min="0.0" max="10000000.0"/>
+        description="Horizontal (x and y) stiffness that holds each rear wheel centre on the rig; at most 1 MN/m, ten times the default and several times a tyre&apos;s lateral stiffness (0.1 to 0.3 MN/m): with 9 to 10 MN/m, heavy wheels and a light body the rig&apos;s horizontal springs drove corner accelerations of 55 to 1500 m/s^2">
+      <Real unit="N/m" start="100000.0" min="0.0" max="1000000.0"/>
     </ScalarVariable>
     <!-- index 75 -->
     <ScalarVariable name="tyre_horizontal_damping_rear" valueReference="1026" causality="parameter" variability="fixed"
@@ -440,33 +440,33 @@
     </ScalarVariable>
     <!-- index 77 -->
     <ScalarVariable name="map_knee_force_soft" valueReference="1028" causality="parameter" variability="fixed"
-        description="Knee force of the CVSA map at the softest current (rebound)">
-      <Real unit="N" start="400.0" min="0.0" max="50000.0"/>
+        description="Knee force of the CVSA map at the softest current (rebound); at most 10 kN: a production CVSA damper&apos;s knee forces are 0.2 to 6 kN; with 20 to 44 kN knees at 1 to 20 mm/s (up to 130 kN in compression) the damper acts as a dry friction that locks the suspension and the corner accelerations reached 150 to 230 m/s^2">
+      <Real unit="N" start="400.0" min="0.0" max="10000.0"/>
     </ScalarVariable>
     <!-- index 78 -->
     <ScalarVariable name="map_knee_force_hard" valueReference="1029" causality="parameter" variability="fixed"
-        description="Knee force of the CVSA map at the hardest current (rebound)">
-      <Real unit="N" start="3000.0" min="0.0" max="50000.0"/>
+        description="Knee force of the CVSA map at the hardest current (rebound); at most 10 kN (see map_knee_force_soft)">
+      <Real unit="N" start="3000.0" min="0.0" max="10000.0"/>
     </ScalarVariable>
     <!-- index 79 -->
     <ScalarVariable name="map_slope_soft" valueReference="1030" causality="parameter" variability="fixed"
-        description="High-speed slope of the CVSA map at the softest current">
-      <Real unit="N.s/m" start="800.0" min="1.0" max="100000.0"/>
+        description="High-speed slope of the CVSA map at the softest current; at most 30 kN s/m, five times a stiff car damper&apos;s (a car&apos;s 0.5 to 6 kN s/m)">
+      <Real unit="N.s/m" start="800.0" min="1.0" max="30000.0"/>
     </ScalarVariable>
     <!-- index 80 -->
     <ScalarVariable name="map_slope_hard" valueReference="1031" causality="parameter" variability="fixed"
-        description="High-speed slope of the CVSA map at the hardest current">
-      <Real unit="N.s/m" start="3000.0" min="1.0" max="100000.0"/>
+        description="High-speed slope of the CVSA map at the hardest current; at most 30 kN s/m (see map_slope_soft)">
+      <Real unit="N.s/m" start="3000.0" min="1.0" max="30000.0"/>
     </ScalarVariable>
     <!-- index 81 -->
     <ScalarVariable name="map_knee_velocity" valueReference="1032" causality="parameter" variability="fixed"
-        description="Knee velocity of the CVSA map">
-      <Real unit="m/s" start="0.1" min="0.001" max="10.0"/>
+        description="Knee velocity of the CVSA map; 0.01 to 1 m/s (a CVSA valve&apos;s knee lies at 0.05 to 0.3 m/s; below 10 mm/s the knee force acts as a dry friction, see map_knee_force_soft)">
+      <Real unit="m/s" start="0.1" min="0.01" max="1.0"/>
     </ScalarVariable>
     <!-- index 82 -->
     <ScalarVariable name="map_compression_ratio" valueReference="1033" causality="parameter" variability="fixed"
-        description="Compression force of the CVSA map relative to rebound">
-      <Real unit="1" start="0.5" min="0.01" max="10.0"/>
+        description="Compression force of the CVSA map relative to rebound; 0.2 to 3 (car dampers&apos; compression forces are 0.3 to 1 times their rebound forces)">
+      <Real unit="1" start="0.5" min="0.2" max="3.0"/>
     </ScalarVariable>
     <!-- index 83 -->
     <ScalarVariable name="hydraulic_gas_pressure" valueReference="1034" causality="parameter" variability="fixed"
@@ -480,8 +480,8 @@
     </ScalarVariable>
     <!-- index 85 -->
     <ScalarVariable name="hydraulic_friction" valueReference="1036" causality="parameter" variability="fixed"
-        description="Seal friction of the hydraulic dampers (damper_model 2)">
-      <Real unit="N" start="30.0" min="0.0" max="1000.0"/>
+        description="Seal friction of the hydraulic dampers (damper_model 2); at most 100 N, what the seals and guide of a passenger-car damper carry (20 to 100 N); the valves, calibrated to give the map's force less the friction, cannot take up a friction whose slope F / (0.02 m/s) at rest exceeds the map's (with the default map, the compression side's 2400 N s/m: 48 N), and such a design is refused naming the seal friction">
+      <Real unit="N" start="30.0" min="0.0" max="100.0"/>
     </ScalarVariable>
     <!-- index 86 -->
     <ScalarVariable name="valve_time_constant" valueReference="1100" causality="parameter" variability="fixed"
@@ -490,8 +490,8 @@
     </ScalarVariable>
     <!-- index 87 -->
     <ScalarVariable name="max_step" valueReference="1101" causality="parameter" variability="fixed"
-        description="Largest internal step of the multibody integration; a communication step is split into equal substeps no longer than this, at most 100000 of them (a longer communication step is refused with fmi2Error); at least 0.2 ms, five times finer than the 1 ms default: finer steps only multiply the computing time (each run of the parameter-space sweep must stay within ten times the default run)">
-      <Real unit="s" start="0.001" min="0.0002" max="0.01"/>
+        description="Largest internal step of the multibody integration; a communication step is split into equal substeps no longer than this, at most 100000 of them (a longer communication step is refused with fmi2Error); at least 0.2 ms, five times finer than the 1 ms default: finer steps only multiply the computing time (each run of the parameter-space sweep must stay within ten times the default run); at most 2 ms: the explicit stages of a longer step are unstable for the stiffer tyres, springs and dampers of the declared ranges (with 5 to 10 ms steps and 40 to 100 kN s/m dampers the constraint projection failed within the first 30 ms)">
+      <Real unit="s" start="0.001" min="0.0002" max="0.002"/>
     </ScalarVariable>
     <!-- index 88 -->
     <ScalarVariable name="speed" valueReference="1102" causality="parameter" variability="fixed"
