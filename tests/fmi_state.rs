@@ -34,13 +34,16 @@ struct Scenario {
     t1: f64,
     fmu_t1: f64,
     h: f64,
+    /// The outputs' bits at t1 (the last step of the run before the snapshot).
+    outputs_t1: Vec<u64>,
     continuation: Vec<u64>,
 }
 
 fn scenario(fmu: &Fmu, name: &str) -> Scenario {
     let instance = initialized(fmu, name);
     let h = step_size(fmu);
-    let (_, t1) = run(fmu, &instance, start_time(fmu), h, 0, BEFORE);
+    let (before, t1) = run(fmu, &instance, start_time(fmu), h, 0, BEFORE);
+    let outputs_t1 = before[before.len() - real_outputs(fmu).len()..].to_vec();
     let mut state = FmuState::null();
     assert_ok(instance.get_fmu_state(&mut state), "fmi2GetFMUstate");
     // The FMU's own time at the snapshot (it may differ from t1 in the last bits).
@@ -54,6 +57,7 @@ fn scenario(fmu: &Fmu, name: &str) -> Scenario {
         t1,
         fmu_t1,
         h,
+        outputs_t1,
         continuation,
     }
 }
@@ -67,6 +71,18 @@ fn assert_continues(fmu: &Fmu, s: &Scenario, instance: &Instance, state: FmuStat
         t.to_bits(),
         s.fmu_t1.to_bits(),
         "{what}: time after restoring"
+    );
+    // The outputs are those at t1 before any step (a car's signals were computed with the
+    // valve currents of the step that ended at t1, which a restore must not recompute with
+    // whatever currents the instance last had).
+    let (status, values) = instance.get_real(&vrs(&real_outputs(fmu)));
+    assert_ok(status, "fmi2GetReal after restoring");
+    let bits: Vec<u64> = values.iter().map(|v| v.to_bits()).collect();
+    assert_eq!(
+        bits,
+        s.outputs_t1,
+        "{}: {what}: outputs after restoring",
+        fmu.model_name()
     );
     let (again, _) = run(fmu, instance, s.t1, s.h, BEFORE, AFTER);
     assert_eq!(again, s.continuation, "{}: {what}", fmu.model_name());

@@ -134,6 +134,79 @@ pub struct CarSignals {
     pub violation: (f64, f64),
 }
 
+impl CarSignals {
+    /// Length of [`Self::to_values`].
+    pub const VALUES_LEN: usize = 4 * 4 + 4 * 7 + 3 * 3 + 1 + 2;
+
+    /// The signals as a flat list (for serialised states): a_body, v_rattle, rattle, f_tyre,
+    /// the four dampers' readings (length, velocity, force, current, the two chamber pressures,
+    /// gas force), body, its rate and acceleration, a_cog, the violation.
+    pub fn to_values(&self) -> [f64; Self::VALUES_LEN] {
+        let mut v = [0.0; Self::VALUES_LEN];
+        let damper = self.damper.iter().flat_map(|d| {
+            [
+                d.length,
+                d.velocity,
+                d.force,
+                d.current,
+                d.p_rebound,
+                d.p_compression,
+                d.gas_force,
+            ]
+        });
+        let all = self.a_body.iter().chain(&self.v_rattle).chain(&self.rattle);
+        let all = all.chain(&self.f_tyre).copied().chain(damper);
+        let all = all.chain(self.body).chain(self.body_rate);
+        let all = all.chain(self.body_acceleration).chain([self.a_cog]);
+        for (slot, x) in v
+            .iter_mut()
+            .zip(all.chain([self.violation.0, self.violation.1]))
+        {
+            *slot = x;
+        }
+        v
+    }
+
+    /// The signals back from [`Self::to_values`]; `None` for numbers no signals have (anything
+    /// infinite or NaN, except the chamber pressures, which are NaN without the hydraulic model).
+    pub fn from_values(v: &[f64; Self::VALUES_LEN]) -> Option<Self> {
+        let pressure = |i: usize| (i - 16) % 7 == 4 || (i - 16) % 7 == 5;
+        let valid = v
+            .iter()
+            .enumerate()
+            .all(|(i, x)| x.is_finite() || ((16..44).contains(&i) && pressure(i) && x.is_nan()));
+        if !valid {
+            return None;
+        }
+        let four = |k: usize| [v[k], v[k + 1], v[k + 2], v[k + 3]];
+        let three = |k: usize| [v[k], v[k + 1], v[k + 2]];
+        let damper = std::array::from_fn(|c| {
+            let d = &v[16 + 7 * c..23 + 7 * c];
+            DamperReading {
+                length: d[0],
+                velocity: d[1],
+                force: d[2],
+                current: d[3],
+                p_rebound: d[4],
+                p_compression: d[5],
+                gas_force: d[6],
+            }
+        });
+        Some(Self {
+            a_body: four(0),
+            v_rattle: four(4),
+            rattle: four(8),
+            f_tyre: four(12),
+            damper,
+            body: three(44),
+            body_rate: three(47),
+            body_acceleration: three(50),
+            a_cog: v[53],
+            violation: (v[54], v[55]),
+        })
+    }
+}
+
 /// The car, ready to step.
 #[derive(Clone)]
 pub struct Car {

@@ -49,9 +49,9 @@ pub struct RigState {
     pub controller: ControllerState,
     pub currents: [f64; 4],
     pub metrics: RideMetrics,
-    /// The signals at the state's time; `None` in a state read back from its serialised form,
-    /// whose restore computes them from the car's state (bitwise the same).
-    pub signals: Option<CarSignals>,
+    /// The signals at the state's time (kept, not recomputed on restore: they were computed with
+    /// the valve currents of the step that ended there, which are not part of the car's state).
+    pub signals: CarSignals,
     pub start_time: f64,
 }
 
@@ -232,7 +232,7 @@ impl Rig {
             controller: s.controller,
             currents: s.currents,
             metrics: s.metrics,
-            signals: Some(s.signals),
+            signals: s.signals,
             start_time: s.start_time,
         }
     }
@@ -245,7 +245,7 @@ impl Rig {
         into.controller = s.controller;
         into.currents = s.currents;
         into.metrics = s.metrics;
-        into.signals = Some(s.signals);
+        into.signals = s.signals;
         into.start_time = s.start_time;
     }
 
@@ -255,16 +255,12 @@ impl Rig {
         if state.start_time != self.state.start_time {
             follow_generator(&mut self.car, &self.road, state.start_time);
         }
-        let signals = match state.signals {
-            Some(signals) => signals,
-            None => self.car.signals(),
-        };
         self.state = RigStateParts {
             history: state.history,
             controller: state.controller,
             currents: state.currents,
             metrics: state.metrics,
-            signals,
+            signals: state.signals,
             start_time: state.start_time,
         };
         Ok(())

@@ -5,6 +5,7 @@ use super::{CarFmu, CarFmuState, CarValues};
 use crate::control::{Gains, Mode};
 use crate::fmi::model::{StateError, StateReader, StateWriter};
 use crate::mbs::SystemState;
+use crate::vehicle::car::CarSignals;
 use crate::vehicle::damper::DamperModel;
 use crate::vehicle::four_poster::{FourPosterSpec, RoadType};
 use crate::vehicle::ride_metrics::RideMetrics;
@@ -56,6 +57,7 @@ impl CarFmu {
                 out.f64s(&rig.controller.to_array());
                 out.f64s(&rig.currents);
                 out.f64s(&rig.metrics.to_values());
+                out.f64s(&rig.signals.to_values());
                 out.f64(rig.start_time);
             }
         }
@@ -154,6 +156,8 @@ impl CarFmu {
             input.f64s_into(&mut currents)?;
             let mut metrics = [0.0; RideMetrics::VALUES_LEN];
             input.f64s_into(&mut metrics)?;
+            let mut signals = [0.0; CarSignals::VALUES_LEN];
+            input.f64s_into(&mut signals)?;
             let rig_start = input.f64()?;
             if controller
                 .iter()
@@ -166,13 +170,15 @@ impl CarFmu {
             }
             let metrics = RideMetrics::from_values(&metrics)
                 .ok_or_else(|| StateError("the metrics' state is not one".to_string()))?;
+            let signals = CarSignals::from_values(&signals)
+                .ok_or_else(|| StateError("the car's signals are not finite".to_string()))?;
             Some(RigState {
                 car,
                 history,
                 controller: crate::control::ControllerState::from_array(controller),
                 currents,
                 metrics,
-                signals: None,
+                signals,
                 start_time: rig_start,
             })
         } else {
