@@ -170,8 +170,8 @@ impl Inputs {
         self.names.iter().position(|n| n == name)
     }
     /// Sets input `index` to `value` with time derivative `rate` at time `t`; the second derivative is
-    /// estimated by differencing the rate with the previous call (0 on the first call or if t did not
-    /// advance).
+    /// estimated by differencing the rate with the previous call (0 if t did not advance; the first
+    /// call differences against the initial hold, rate 0 at time 0, so at t > 0 it gives rate / t).
     pub fn set(&mut self, index: usize, t: f64, value: f64, rate: f64) {
         let prev = self.values[index];
         let accel = if t > prev.t {
