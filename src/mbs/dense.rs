@@ -208,22 +208,6 @@ impl PivotedCholesky {
         }
     }
 
-    /// The inverse of the factorised matrix in the original row order, row-major with rows
-    /// `stride` ≥ n apart (the padding is not written); for a matrix of full rank (the rows and
-    /// columns of dropped pivots are zero).
-    pub fn inverse_into(&self, out: &mut [f64], stride: usize) {
-        let (st, r) = (self.stride, self.rank);
-        for (i, &p) in self.perm.iter().enumerate() {
-            for (j, &q) in self.perm.iter().enumerate() {
-                out[p * stride + q] = if i < r && j < r {
-                    self.inverse[i * st + j]
-                } else {
-                    0.0
-                };
-            }
-        }
-    }
-
     /// Solves A x = b in place (`x` holds b on entry); redundant unknowns are zero.
     pub fn solve(&mut self, x: &mut [f64]) {
         let (r, st, y) = (self.rank, self.stride, &mut self.padded);

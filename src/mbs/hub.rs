@@ -10,9 +10,11 @@
 //!   S = D + U M₀⁻¹ Uᵀ,   D = blockdiag(D_c),   M₀ = diag(m I, A J' Aᵀ) of the hub,
 //!
 //! and (Woodbury) S⁻¹ = D⁻¹ − D⁻¹ U C⁻¹ Uᵀ D⁻¹ with the 6 × 6 capacitance C = M₀ + Uᵀ D⁻¹ U
-//! (symmetric positive definite: M₀ is). Factorising S is then a small dense factorisation per
-//! component (a vehicle corner: 17 rows) and one 6 × 6, instead of the dense block that every
-//! joint on the hub couples in S; a solve is one per component and one 6 × 6.
+//! (symmetric positive definite: M₀ is). Factorising S is then a small dense inversion per
+//! component (a vehicle corner: 17 rows; symmetric sweeps, [`crate::mbs::columns`]) and one
+//! 6 × 6, instead of the dense block that every joint on the hub couples in S; a solve is one
+//! combination of columns per component for D_c⁻¹ b_c and W_cᵀ b_c together, one 6 × 6 and one
+//! combination per component for W_c C⁻¹ Wᵀ b.
 //!
 //! D_c must be regular: a component's rows independent in its own coordinates. When some D_c
 //! loses rank (a redundant constraint inside a component, a singular position of a branch) the
@@ -21,6 +23,7 @@
 //! diagonal (the engine passes its singular-position threshold), the factorisation falls back to
 //! a dense rank-revealing factorisation of the whole S = D + U M₀⁻¹ Uᵀ for as long as that lasts:
 //! near singular positions the solve is the one of a mechanism without a hub.
+use crate::mbs::columns::Columns;
 use crate::mbs::dense::PivotedCholesky;
 use crate::mbs::joint::Row;
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
@@ -166,13 +169,15 @@ pub struct HubFactor {
     layout: Arc<HubLayout>,
     /// The blocks D_c, row-major one after the other (lower triangles written by the assembly).
     values: Vec<f64>,
-    blocks: Vec<PivotedCholesky>,
-    /// The inverses D_c⁻¹ (row-major, in the component's row order, rows padded with zeros to
-    /// a multiple of 4), one after the other.
+    /// Per component, its n columns [D_c⁻¹ e_i; W_cᵀ e_i] (the inverse is symmetric), each
+    /// padded with zeros to `stride(n + 6)`, one component after the other: D_c⁻¹ b_c and
+    /// W_cᵀ b_c in one pass.
     inverses: Vec<f64>,
-    /// Per scalar row of S: its Jacobian with respect to the hub (U), and W = D⁻¹ U.
+    /// Per component, the 6 columns of W_c = D_c⁻¹ U_c, each padded with zeros to `stride(n)`.
+    w: Vec<f64>,
+    /// Per scalar row of S: its Jacobian with respect to the hub (U).
     coupling: Vec<Vector6<f64>>,
-    w: Vec<[f64; 6]>,
+    kernel: Columns,
     /// The hub's mass matrix M₀ and its inverse (the latter for the fallback).
     hub_mass: Matrix6<f64>,
     hub_inverse_mass: Matrix6<f64>,
@@ -181,7 +186,10 @@ pub struct HubFactor {
     /// Dense factorisation of S while some D_c is rank-deficient (`fallback_active`).
     fallback: PivotedCholesky,
     fallback_active: bool,
-    work: Vec<f64>,
+    /// Scratch: a component's right-hand side in the solve, the sweeps' in the factorisation.
+    scratch: Vec<f64>,
+    /// Scratch of the solve: a component's combined columns.
+    combined: Vec<f64>,
     min_ratio: f64,
     rel_tol: f64,
     regular_ratio: f64,
@@ -198,13 +206,11 @@ impl Clone for HubFactor {
     /// layout this allocates nothing.
     fn clone_from(&mut self, source: &Self) {
         self.layout = Arc::clone(&source.layout);
-        if self.blocks.len() != source.blocks.len() {
-            self.blocks.clone_from(&source.blocks);
-        }
         self.inverses.clone_from(&source.inverses);
         self.coupling
             .resize(source.coupling.len(), Vector6::zeros());
         self.w.clone_from(&source.w);
+        self.kernel = source.kernel;
         self.hub_mass = source.hub_mass;
         self.hub_inverse_mass = source.hub_inverse_mass;
         self.capacitance = source.capacitance;
@@ -213,7 +219,8 @@ impl Clone for HubFactor {
         }
         self.fallback_active = source.fallback_active;
         self.values.resize(source.values.len(), 0.0);
-        self.work.resize(source.work.len(), 0.0);
+        self.scratch.resize(source.scratch.len(), 0.0);
+        self.combined.resize(source.combined.len(), 0.0);
         self.min_ratio = source.min_ratio;
         self.rel_tol = source.rel_tol;
         self.regular_ratio = source.regular_ratio;
@@ -221,30 +228,28 @@ impl Clone for HubFactor {
 }
 
 impl HubFactor {
-    /// `rel_tol`: the rank decision of the factorisations ([`PivotedCholesky`]); below
-    /// `regular_ratio` a pivot of some D_c sends the factorisation to the dense fallback.
+    /// `rel_tol`: the rank decision of the blocks' sweeps and of the fallback's
+    /// [`PivotedCholesky`]; below `regular_ratio` a pivot of some D_c sends the factorisation to
+    /// the dense fallback.
     pub fn new(layout: Arc<HubLayout>, rel_tol: f64, regular_ratio: f64) -> Self {
         let n = layout.dim;
-        let blocks: Vec<PivotedCholesky> = layout
-            .rows
-            .iter()
-            .map(|r| PivotedCholesky::new(r.len(), rel_tol))
-            .collect();
         let largest = layout.rows.iter().map(Vec::len).max().unwrap_or(0);
         let stored = layout.rows.iter().map(|r| r.len() * r.len()).sum();
-        let stored_inverses = layout.rows.iter().map(|r| r.len() * padded(r.len())).sum();
+        let stored_inverses = layout.rows.iter().map(|r| r.len() * stride(r.len() + 6));
+        let stored_w = layout.rows.iter().map(|r| 6 * stride(r.len()));
         Self {
             values: vec![0.0; stored],
-            inverses: vec![0.0; stored_inverses],
-            blocks,
+            inverses: vec![0.0; stored_inverses.sum()],
+            w: vec![0.0; stored_w.sum()],
             coupling: vec![Vector6::zeros(); n],
-            w: vec![[0.0; 6]; n],
+            kernel: Columns::detect(),
             hub_mass: Matrix6::identity(),
             hub_inverse_mass: Matrix6::identity(),
             capacitance: Matrix6::identity(),
             fallback: PivotedCholesky::new(n, rel_tol),
             fallback_active: false,
-            work: vec![0.0; padded(largest)],
+            scratch: vec![0.0; 2 * largest + stride(largest + 6)],
+            combined: vec![0.0; stride(largest + 6)],
             min_ratio: 1.0,
             rel_tol,
             regular_ratio,
@@ -312,17 +317,31 @@ impl HubFactor {
         let (mut offset, mut at) = (0, 0);
         self.min_ratio = 1.0;
         let mut regular = true;
-        for (block, rows) in self.blocks.iter_mut().zip(&layout.rows) {
-            let (n, st) = (rows.len(), padded(rows.len()));
-            block
-                .matrix_mut()
-                .copy_from_slice(&self.values[offset..offset + n * n]);
+        for rows in &layout.rows {
+            let (n, st) = (rows.len(), stride(rows.len() + 6));
+            let block = &mut self.inverses[at..at + n * st];
+            let values = &self.values[offset..offset + n * n];
+            for (i, row) in block.chunks_exact_mut(st).enumerate() {
+                row.fill(0.0);
+                for k in 0..=i {
+                    row[k] = values[i * n + k];
+                }
+                for k in i + 1..n {
+                    row[k] = values[k * n + i];
+                }
+            }
             offset += n * n;
-            block.factorize();
-            regular &= block.rank() == n && block.min_ratio() >= self.regular_ratio;
-            self.min_ratio = self.min_ratio.min(block.min_ratio());
-            block.inverse_into(&mut self.inverses[at..at + n * st], st);
             at += n * st;
+            match self
+                .kernel
+                .invert_spd(block, n, st, self.rel_tol, &mut self.scratch)
+            {
+                Some(ratio) => {
+                    regular &= ratio >= self.regular_ratio;
+                    self.min_ratio = self.min_ratio.min(ratio);
+                }
+                None => regular = false,
+            }
         }
         self.fallback_active = !regular;
         if !regular {
@@ -330,18 +349,23 @@ impl HubFactor {
             return;
         }
         let mut c = self.hub_mass;
-        let mut at = 0;
+        let (mut at, mut at_w) = (0, 0);
         for rows in &layout.rows {
-            let st = padded(rows.len());
-            let inverse = &self.inverses[at..at + rows.len() * st];
-            at += rows.len() * st;
-            for (row, &r) in inverse.chunks_exact(st).zip(rows) {
+            let (n, st, sw) = (rows.len(), stride(rows.len() + 6), stride(rows.len()));
+            let columns = &mut self.inverses[at..at + n * st];
+            let w_columns = &mut self.w[at_w..at_w + 6 * sw];
+            at += n * st;
+            at_w += 6 * sw;
+            for (i, (column, &r)) in columns.chunks_exact_mut(st).zip(rows).enumerate() {
                 let mut w = Vector6::zeros();
-                for (&d, &s) in row.iter().zip(rows) {
+                for (&d, &s) in column.iter().zip(rows) {
                     w += d * self.coupling[s];
                 }
                 c += self.coupling[r] * w.transpose();
-                self.w[r] = w.into();
+                column[n..n + 6].copy_from_slice(w.as_slice());
+                for (k, &wk) in w.iter().enumerate() {
+                    w_columns[k * sw + i] = wk;
+                }
             }
         }
         // C is symmetric positive definite (M₀ is, and Uᵀ D⁻¹ U is semi-definite).
@@ -385,51 +409,41 @@ impl HubFactor {
             return;
         }
         // x = D⁻¹ b − W C⁻¹ Wᵀ b with W = D⁻¹ U (Uᵀ D⁻¹ b = Wᵀ b: D is symmetric).
-        let mut t = [0.0; 6];
+        let (b, y) = (&mut self.scratch, &mut self.combined);
+        let mut t = Vector6::zeros();
         let mut at = 0;
         for rows in &self.layout.rows {
-            let (n, st) = (rows.len(), padded(rows.len()));
-            let b = &mut self.work[..st];
-            b[n..].fill(0.0);
+            let (n, st) = (rows.len(), stride(rows.len() + 6));
             for (bi, &r) in b.iter_mut().zip(rows) {
                 *bi = x[r];
-                for (tk, wk) in t.iter_mut().zip(&self.w[r]) {
-                    *tk += wk * *bi;
-                }
             }
-            let inverse = &self.inverses[at..at + n * st];
+            let y = &mut y[..st];
+            self.kernel
+                .combine(&self.inverses[at..at + n * st], &b[..n], y);
             at += n * st;
-            for (row, &r) in inverse.chunks_exact(st).zip(rows) {
-                x[r] = dot4(row, b);
+            for (&r, &yi) in rows.iter().zip(y.iter()) {
+                x[r] = yi;
             }
+            t += Vector6::from_column_slice(&y[n..n + 6]);
         }
-        let z = self.capacitance * Vector6::from(t);
+        let z = self.capacitance * t;
+        let mut at = 0;
         for rows in &self.layout.rows {
-            for &r in rows {
-                let w = &self.w[r];
-                x[r] -= (w[0] * z[0] + w[1] * z[1])
-                    + (w[2] * z[2] + w[3] * z[3])
-                    + (w[4] * z[4] + w[5] * z[5]);
+            let sw = stride(rows.len());
+            let y = &mut y[..sw];
+            self.kernel
+                .combine(&self.w[at..at + 6 * sw], z.as_slice(), y);
+            at += 6 * sw;
+            for (&r, &yi) in rows.iter().zip(y.iter()) {
+                x[r] -= yi;
             }
         }
     }
 }
 
-/// Row length of a block's stored inverse: n rounded up to a multiple of 4.
-fn padded(n: usize) -> usize {
+/// Length of a stored column of n entries: n rounded up to a multiple of 4 ([`Columns`]).
+fn stride(n: usize) -> usize {
     n.div_ceil(4) * 4
-}
-
-/// Dot product of two slices of whole chunks of 4 with four independent accumulators (one
-/// running sum would be bound by the latency of the floating-point add).
-fn dot4(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0; 4];
-    for (x, y) in a.as_chunks::<4>().0.iter().zip(b.as_chunks::<4>().0) {
-        for k in 0..4 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    (acc[0] + acc[2]) + (acc[1] + acc[3])
 }
 
 #[cfg(test)]

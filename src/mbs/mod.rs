@@ -55,6 +55,7 @@
 //! part of the state value ([`system::SolverMemory`] inside [`SystemState`]).
 
 pub mod body;
+pub mod columns;
 pub mod dense;
 pub mod file;
 pub mod force;
