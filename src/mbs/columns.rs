@@ -41,6 +41,19 @@ impl Columns {
         combine_tiles::<false>(columns, coefficients, out);
     }
 
+    /// Runs `f` compiled for AVX2 and FMA where the CPU has them: what `f` inlines (its body,
+    /// the `#[inline(always)]` functions it calls) then runs on 4-wide vectors.
+    #[inline(always)]
+    pub fn dispatch<R>(self, f: impl FnOnce() -> R) -> R {
+        #[cfg(target_arch = "x86_64")]
+        #[allow(unsafe_code)]
+        if self.fused {
+            // SAFETY: `fused` is only set when the CPU has AVX2 and FMA (`detect`).
+            return unsafe { run_fused(f) };
+        }
+        f()
+    }
+
     /// Inverts in place the symmetric positive definite n × n matrix in `a` (row-major, full,
     /// rows `stride` apart, `stride` a multiple of 4 and every row's entries from n to `stride`
     /// zero) by symmetric sweeps (Gauss-Jordan elimination), the largest remaining pivot first:
@@ -65,6 +78,12 @@ impl Columns {
         }
         invert_spd_sweeps::<false>(a, n, stride, rel_tol, scratch)
     }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn run_fused<R>(f: impl FnOnce() -> R) -> R {
+    f()
 }
 
 #[cfg(target_arch = "x86_64")]

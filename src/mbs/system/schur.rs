@@ -4,6 +4,7 @@
 //! ([`crate::mbs::sparse`]), and solved directly or refined with exact matrix-free products when
 //! the factorisation belongs to a nearby state.
 use super::{Settings, System, dot6};
+use crate::mbs::columns::Columns;
 use crate::mbs::dense::PivotedCholesky;
 use crate::mbs::hub::{HubFactor, HubLayout};
 use crate::mbs::sparse::{BlockCholesky, BlockPattern};
@@ -346,6 +347,7 @@ impl System {
 
     /// `out` = M⁻¹ Φ_qᵀ x per body, from the current rows and inverse inertias. Each joint's
     /// rows are summed first (its two bodies' sums stay in registers), then added to its bodies.
+    #[inline(always)]
     pub(crate) fn inverse_mass_jacobian_transpose(&self, x: &[f64], out: &mut [[Vector3<f64>; 2]]) {
         out.fill([Vector3::zeros(); 2]);
         for (j, range) in self.joint_rows.iter().enumerate() {
@@ -393,13 +395,21 @@ impl System {
         let mut residual = std::mem::take(&mut self.ws.residual);
         let mut per_body = std::mem::take(&mut self.ws.delta);
         let mut converged = false;
+        let kernel = Columns::detect();
         for sweep in 0..=self.settings.max_refinements {
-            self.inverse_mass_jacobian_transpose(x, &mut per_body);
-            let mut sum = 0.0;
-            self.jacobian_times(&per_body, |r, v| {
-                residual[r] = b[r] - v;
-                sum += residual[r] * residual[r];
-            });
+            // The product and the residual on the CPU's widest vectors.
+            let sum = kernel.dispatch(
+                #[inline(always)]
+                || {
+                    self.inverse_mass_jacobian_transpose(x, &mut per_body);
+                    let mut sum = 0.0;
+                    self.jacobian_times(&per_body, |r, v| {
+                        residual[r] = b[r] - v;
+                        sum += residual[r] * residual[r];
+                    });
+                    sum
+                },
+            );
             if sum.sqrt() <= target {
                 converged = true;
                 break;
@@ -423,7 +433,7 @@ impl System {
 
     /// Φ_q applied to per-body generalized vectors: `each(r, (Φ_q v)_r)` for every row r, joint
     /// by joint (each joint's two body vectors loaded once; the ground's is zero).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn jacobian_times(&self, v: &[[Vector3<f64>; 2]], mut each: impl FnMut(usize, f64)) {
         let zero = [Vector3::zeros(); 2];
         for (j, range) in self.joint_rows.iter().enumerate() {
