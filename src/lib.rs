@@ -17,8 +17,8 @@
 //! - [`exports`]: `fmi2Instantiate`, which hands the registry to the FMI layer.
 //!
 //! `unsafe` is denied everywhere except the modules that turn C arguments into Rust values:
-//! [`fmi::ffi`], [`fmi::logger`] and [`exports`], and the one call of [`mbs::columns`] into its
-//! AVX2 kernel after the CPU was found to have it.
+//! [`fmi::ffi`], [`fmi::logger`] and [`exports`], and the calls of [`mbs::columns`] into its
+//! AVX2 kernels after the CPU was found to have AVX2 and FMA.
 #![deny(unsafe_code)]
 
 pub mod abi;

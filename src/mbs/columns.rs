@@ -30,28 +30,30 @@ impl Columns {
     /// `columns[i·s .. (i+1)·s]` with s = `out.len()`, a multiple of 4.
     #[inline]
     pub fn combine(self, columns: &[f64], coefficients: &[f64], out: &mut [f64]) {
-        debug_assert!(out.len() % 4 == 0 && columns.len() >= coefficients.len() * out.len());
-        #[cfg(target_arch = "x86_64")]
-        #[allow(unsafe_code)]
-        if self.fused {
-            // SAFETY: `fused` is only set when the CPU has AVX2 and FMA (`detect`).
-            unsafe { combine_fused(columns, coefficients, out) };
-            return;
-        }
-        combine_tiles::<false>(columns, coefficients, out);
+        debug_assert!(
+            out.len().is_multiple_of(4) && columns.len() >= coefficients.len() * out.len()
+        );
+        self.dispatch(
+            #[inline(always)]
+            move |fused| match fused {
+                true => combine_tiles::<true>(columns, coefficients, out),
+                false => combine_tiles::<false>(columns, coefficients, out),
+            },
+        );
     }
 
-    /// Runs `f` compiled for AVX2 and FMA where the CPU has them: what `f` inlines (its body,
-    /// the `#[inline(always)]` functions it calls) then runs on 4-wide vectors.
+    /// Runs `f` compiled for AVX2 and FMA where the CPU has them, with `true` (whether fused
+    /// multiply-adds are fast), else `f(false)`: what `f` inlines (its body, the
+    /// `#[inline(always)]` functions it calls) then runs on 4-wide vectors.
     #[inline(always)]
-    pub fn dispatch<R>(self, f: impl FnOnce() -> R) -> R {
+    pub fn dispatch<R>(self, f: impl FnOnce(bool) -> R) -> R {
         #[cfg(target_arch = "x86_64")]
         #[allow(unsafe_code)]
         if self.fused {
             // SAFETY: `fused` is only set when the CPU has AVX2 and FMA (`detect`).
             return unsafe { run_fused(f) };
         }
-        f()
+        f(false)
     }
 
     /// Inverts in place the symmetric positive definite n × n matrix in `a` (row-major, full,
@@ -69,7 +71,9 @@ impl Columns {
         rel_tol: f64,
         scratch: &mut [f64],
     ) -> Option<f64> {
-        debug_assert!(stride % 4 == 0 && stride >= n && a.len() >= n * stride);
+        debug_assert!(stride.is_multiple_of(4) && stride >= n && a.len() >= n * stride);
+        // Not through `dispatch`: inside a closure the slices lose their no-alias guarantee and
+        // the sweeps cost a third more.
         #[cfg(target_arch = "x86_64")]
         #[allow(unsafe_code)]
         if self.fused {
@@ -82,12 +86,6 @@ impl Columns {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn run_fused<R>(f: impl FnOnce() -> R) -> R {
-    f()
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
 fn invert_spd_fused(
     a: &mut [f64],
     n: usize,
@@ -96,6 +94,12 @@ fn invert_spd_fused(
     scratch: &mut [f64],
 ) -> Option<f64> {
     invert_spd_sweeps::<true>(a, n, stride, rel_tol, scratch)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn run_fused<R>(f: impl FnOnce(bool) -> R) -> R {
+    f(true)
 }
 
 /// The sweeps of [`Columns::invert_spd`]. Sweeping pivot k (d = a_kk) maps a_ij to
@@ -159,12 +163,6 @@ fn invert_spd_sweeps<const FUSED: bool>(
     Some(min_ratio)
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn combine_fused(columns: &[f64], coefficients: &[f64], out: &mut [f64]) {
-    combine_tiles::<true>(columns, coefficients, out);
-}
-
 /// The kernel of both variants; inlined into each, so each is compiled for its instruction set.
 /// The rows go in groups of up to 24 (six vectors of 4), whose accumulators stay in registers.
 #[inline(always)]
@@ -214,14 +212,12 @@ mod tests {
     use super::*;
     use crate::mbs::dense::PivotedCholesky;
 
-    /// Deterministic numbers in [-1, 1).
+    /// Deterministic numbers in [-1, 1]: sines of a growing argument.
     fn numbers(seed: u64) -> impl FnMut() -> f64 {
-        let mut s = seed;
+        let mut k = seed as f64;
         move || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+            k += 1.0;
+            (k * 12.9898).sin()
         }
     }
 

@@ -400,7 +400,7 @@ impl System {
             // The product and the residual on the CPU's widest vectors.
             let sum = kernel.dispatch(
                 #[inline(always)]
-                || {
+                |_| {
                     self.inverse_mass_jacobian_transpose(x, &mut per_body);
                     let mut sum = 0.0;
                     self.jacobian_times(&per_body, |r, v| {
