@@ -15,7 +15,8 @@
 //! Q_pv (piston valve, r → c, either sign) and Q_bv (base valve, c → reservoir) are the
 //! current-controlled valves; Q_pc (piston check valve, c → r) and Q_bc (base intake check valve,
 //! reservoir → c) open above a cracking pressure:
-//! Q_check(Δp) = C_d A √(2/ρ) Δp / (Δp² + Δp_t²)^{1/4} · ½(1 + tanh((Δp − p_crack)/δ)).
+//! Q_check(Δp) = C_d A √(2/ρ) Δp / (Δp² + Δp_t²)^{1/4} · (h(Δp) − h(0)) / (1 − h(0)) with
+//! h(Δp) = ½(1 + tanh((Δp − p_crack)/δ)) for Δp > 0, and no flow back (Δp ≤ 0).
 //!
 //! Valve laws (`ValveLaw`):
 //! - `Map` (default, the consistency option): the valves are calibrated to the quasi-static map
@@ -252,12 +253,24 @@ impl TwoChamber {
         (q, dq)
     }
 
-    /// A check valve opening above the cracking pressure, flow and d/dΔp.
+    /// A check valve opening above the cracking pressure, flow and d/dΔp. It passes no flow
+    /// back (Δp ≤ 0), and its opening rises from 0 at Δp = 0 (h̃ = (h − h(0)) / (1 − h(0)) of
+    /// h = ½(1 + tanh((Δp − p_crack)/δ)), so that flow and slope are continuous there). The
+    /// signed orifice law times h gave a reverse flow that grew as Δp rose towards 0
+    /// (−6.8e-8 m³/s at −1.1 kPa, 400 times the base valve's forward flow beside it): a
+    /// negative conductance that made a nearly bottomed-out compression chamber's stage
+    /// equation fold over (no root near the state; Newton stalled at a residual of 87 Pa).
     fn check(&self, dp: f64) -> (f64, f64) {
+        if dp <= 0.0 {
+            return (0.0, 0.0);
+        }
         let (q, dq) = self.orifice(self.check_valve_area, dp);
+        let opening =
+            |dp: f64| 0.5 * (1.0 + ((dp - self.cracking_pressure) / self.opening_width).tanh());
+        let closed = opening(0.0);
         let t = ((dp - self.cracking_pressure) / self.opening_width).tanh();
-        let h = 0.5 * (1.0 + t);
-        let dh = 0.5 * (1.0 - t * t) / self.opening_width;
+        let h = (opening(dp) - closed) / (1.0 - closed);
+        let dh = 0.5 * (1.0 - t * t) / self.opening_width / (1.0 - closed);
         (q * h, dq * h + q * dh)
     }
 

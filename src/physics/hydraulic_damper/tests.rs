@@ -77,16 +77,19 @@ fn jacobian_matches_central_differences() {
             valve_law: law,
             ..D
         };
-        for (x, v, z, columns) in [
-            (0.01, 0.3, [1.6e6, 0.52e6, 80.5e-6], 0..3),
-            (-0.02, -0.4, [0.49e6, 0.9e6, 79.0e-6], 0..3),
+        for (x, v, z, columns, tolerance) in [
+            (0.01, 0.3, [1.6e6, 0.52e6, 80.5e-6], 0..3, 1e-5),
+            (-0.02, -0.4, [0.49e6, 0.9e6, 79.0e-6], 0..3, 1e-5),
             // Near rest, off the base valve's closing kink at p_c = p_g.
-            (0.0, 0.0, [0.5e6, 0.501e6, 80e-6], 0..3),
+            (0.0, 0.0, [0.5e6, 0.501e6, 80e-6], 0..3, 1e-5),
             // Rebound with the base intake check valve open (p_g - p_c = 50 kPa).
-            (0.01, 0.3, [2e6, 0.45e6, 80e-6], 0..3),
+            (0.01, 0.3, [2e6, 0.45e6, 80e-6], 0..3, 1e-5),
             // At rest exactly (no pressure drop across the piston): d/dp_r only, the
-            // base valve's kink sits at p_c = p_g.
-            (0.0, 0.0, D.steady_state(0.0), 0..1),
+            // base valve's kink sits at p_c = p_g; the difference straddles the piston check
+            // valve's closing at Δp = 0, where its flow's curvature jumps from 0 to
+            // 2 q'(0) h'(0) / (1 − h(0)) = 3.7e-13 m³/(s Pa²): an error of that times h / 4
+            // (h = 0.5 Pa) times β / V_r, 0.86 1/s against the valves' 378 1/s.
+            (0.0, 0.0, D.steady_state(0.0), 0..1, 3e-3),
         ] {
             let mut j = [0.0; 9];
             let mut r = [0.0; 3];
@@ -103,7 +106,7 @@ fn jacobian_matches_central_differences() {
                     let fd = (rp[row] - rm[row]) / (2.0 * h);
                     let an = j[row * 3 + col];
                     assert!(
-                        (fd - an).abs() <= 1e-5 * fd.abs().max(an.abs()) + 1e-9,
+                        (fd - an).abs() <= tolerance * fd.abs().max(an.abs()) + 1e-9,
                         "{law:?} ({x}, {v}) d{row}/d{col}: fd {fd}, analytic {an}"
                     );
                 }
@@ -249,17 +252,86 @@ fn orifice_is_turbulent_above_and_laminar_below_the_transition() {
 
 #[test]
 fn check_valves_open_smoothly_above_the_cracking_pressure() {
-    // ½(1 + tanh((Δp - 5 kPa) / 2 kPa)) of the orifice flow: ½ at 5 kPa, 0.7311 at 6 kPa
-    // (tanh 0.5 = 0.46212), 0.0067 at 0 (tanh -2.5 = -0.98661).
+    // (h − h(0)) / (1 − h(0)) of the orifice flow, h = ½(1 + tanh((Δp − 5 kPa) / 2 kPa)),
+    // h(0) = ½(1 + tanh(−2.5)) = 0.0066929 (tanh 2.5 = 0.98661): 0.49663 at 5 kPa, 0.72925 at
+    // 6 kPa (tanh 0.5 = 0.46212), 1.0 at 25 kPa, and 6.6962e-6 at 1 Pa (h = 0.0066995: it
+    // rises from 0 at Δp = 0 with the slope h'(0) / (1 − h(0)) = 6.693e-6 1/Pa).
     let orifice = |dp: f64| {
         0.65 * 2e-4 * (2.0f64 / 870.0).sqrt() * dp / (dp * dp + 0.05e6f64 * 0.05e6).powf(0.25)
     };
-    for (dp, opening) in [(5e3, 0.5), (6e3, 0.73106), (0.1, 0.006693), (25e3, 1.0)] {
+    for (dp, opening) in [
+        (5e3, 0.49663),
+        (6e3, 0.72925),
+        (1.0, 6.6962e-6),
+        (25e3, 1.0),
+    ] {
         let (q, _) = D.check(dp);
         assert!(
             (q - opening * orifice(dp)).abs() <= 1e-4 * opening * orifice(dp),
             "Δp = {dp}: {q}, expected {}",
             opening * orifice(dp)
+        );
+    }
+}
+
+#[test]
+fn a_check_valve_passes_no_flow_back_and_more_flow_at_a_larger_drop() {
+    // A check valve blocks reverse flow: nothing at Δp ≤ 0 (the signed orifice times the
+    // opening's tail gave −6.8e-8 m³/s at −1.1 kPa), and its flow never falls as Δp rises.
+    for dp in [-1e6, -5e3, -1.1e3, -1.0, 0.0] {
+        assert_eq!(D.check(dp), (0.0, 0.0), "Δp = {dp}");
+    }
+    let mut last = 0.0;
+    for k in 0..=500 {
+        let dp = -20e3 + 100.0 * k as f64;
+        let (q, dq) = D.check(dp);
+        assert!(
+            q >= last && dq >= 0.0,
+            "Δp = {dp}: {q} after {last}, slope {dq}"
+        );
+        last = q;
+    }
+}
+
+#[test]
+fn a_chamber_pressure_rising_never_raises_its_own_inflow() {
+    // Every flow of the damper rises with its own pressure drop, so a chamber's pressure rate
+    // falls as its pressure rises: ∂ṗ_r/∂p_r ≤ 0 and ∂ṗ_c/∂p_c ≤ 0. A CarPlant design of the
+    // sweep (4.97 MPa gas, 2.5 GPa oil, 71 N seals, a 0.42 to 8.7 kN knee at 23 mm/s) whose
+    // piston came to rest 93 mm into compression, 7 mm from the end of its 99.5 mm stroke
+    // (V_c = 5.4e-6 m³, β / V_c = 4.6e14 Pa/m³), with the base valve just open (p_c − p_g =
+    // 1 kPa): there the reverse flows of the closed check valves gave ∂ṗ_c/∂p_c up to
+    // +6.8e3 1/s (and ∂ṗ_r/∂p_r = +126 1/s), and the stage equation of a 0.22 ms step
+    // (1 − hγ ∂ṗ_c/∂p_c) folded over.
+    let map = CvsaMap {
+        knee_force_soft: 417.77,
+        knee_force_hard: 8713.4,
+        slope_soft: 4248.3,
+        slope_hard: 3569.2,
+        knee_velocity: 0.022743,
+        compression_ratio: 0.77309,
+        ..MAP
+    };
+    let d = TwoChamber {
+        gas_pressure: 4.9693e6,
+        bulk_modulus: 2.5059e9,
+        friction: 71.388,
+        ..D
+    };
+    let at = op(-0.092746, -6.5653e-5, 0.94482);
+    let v_g = 6.5723e-5;
+    let p_g = d.gas(v_g).0;
+    for k in 0..=80 {
+        let p_c = p_g - 3e3 + 100.0 * k as f64;
+        let z = [p_c + 4.3e3, p_c, v_g];
+        let (mut rates, mut j) = ([0.0; 3], [0.0; 9]);
+        d.rates(&map, at, &z, &mut rates, Some(&mut j));
+        assert!(
+            j[0] <= 0.0 && j[4] <= 0.0,
+            "p_c - p_g = {:.0} Pa: ∂ṗ_r/∂p_r = {:e}, ∂ṗ_c/∂p_c = {:e}",
+            p_c - p_g,
+            j[0],
+            j[4]
         );
     }
 }
