@@ -323,3 +323,6 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod pivoting_tests;

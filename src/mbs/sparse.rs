@@ -542,3 +542,6 @@ fn swap_symmetric(v: &mut [f64], d0: usize, m: usize, c: usize, b: usize) {
         v.swap(at(r, c), at(r, b));
     }
 }
+
+#[cfg(test)]
+mod tests;
