@@ -548,3 +548,6 @@ mod tests {
         assert!(HubLayout::find(3, &joints, &joint_rows, 5).is_none());
     }
 }
+
+#[cfg(test)]
+mod layout_tests;

@@ -90,3 +90,6 @@ impl LinearModel {
         Ok(modes)
     }
 }
+
+#[cfg(test)]
+mod tests;
