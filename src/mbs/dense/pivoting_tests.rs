@@ -14,8 +14,13 @@ fn factor(a: &[f64], rel_tol: f64) -> PivotedCholesky {
 fn pivots_below_rel_tol_of_the_largest_diagonal_are_dropped() {
     // diag(5, 1e-3, 100): the tolerance is 1e-4 · 100 = 1e-2, so the middle unknown is
     // redundant (zero) and the others are b_i / a_ii; with rel_tol 1e-6 all three are kept.
+    // The rank-deficient one is factorised after a regular one of the same size, whose inverse
+    // must not leak into the dropped row and column.
     let a = [5.0, 0.0, 0.0, 0.0, 1e-3, 0.0, 0.0, 0.0, 100.0];
-    let mut chol = factor(&a, 1e-4);
+    let mut chol = factor(&[5.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 100.0], 1e-4);
+    assert_eq!(chol.rank(), 3);
+    chol.matrix_mut().copy_from_slice(&a);
+    chol.factorize();
     assert_eq!((chol.dim(), chol.rank()), (3, 2));
     let mut x = [10.0, 1.0, 50.0];
     chol.solve(&mut x);
@@ -24,6 +29,14 @@ fn pivots_below_rel_tol_of_the_largest_diagonal_are_dropped() {
         (x[0] - 2.0).abs() < 1e-14 && (x[2] - 0.5).abs() < 1e-15,
         "{x:?}"
     );
+    let mut inverse = [7.0; 9];
+    chol.inverse_into(&mut inverse, 3);
+    for (got, e) in inverse
+        .iter()
+        .zip([0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.01])
+    {
+        assert!((got - e).abs() < 1e-16, "{inverse:?}");
+    }
     let mut chol = factor(&a, 1e-6);
     assert_eq!(chol.rank(), 3);
     let mut x = [10.0, 1.0, 50.0];

@@ -174,3 +174,28 @@ fn a_copy_solves_as_the_original_and_refactorises_in_its_layout() {
     load(&mut copy, &jac);
     assert!(residual(&mut copy, &jac) < 1e-11);
 }
+
+#[test]
+fn min_ratio_is_the_smallest_of_the_components_or_of_s_in_the_fallback() {
+    // Hub 0; component A: body 1 with rows e1 (joint to the hub) and cos θ e1 + sin θ e2 (to
+    // the ground), D_A = [[1, cos θ], [cos θ, 1]]; component B: one row of unit length. No hub
+    // coupling (U = 0), so S = D and the smallest ratio is sin²θ.
+    let joints = [(Some(0), Some(1)), (Some(1), None), (Some(2), Some(0))];
+    let rows = [0..1, 1..2, 2..3];
+    let layout = Arc::new(HubLayout::find(3, &joints, &rows, 64).unwrap());
+    for (cos, fallback) in [(0.6, false), (1.0 - 1e-8, true)] {
+        let mut f = HubFactor::new(Arc::clone(&layout), 1e-12, 1e-6);
+        for ((a, b), value) in [((0, 0), 1.0), ((0, 1), cos), ((1, 1), 1.0), ((2, 2), 1.0)] {
+            f.values_mut()[layout.block_of(a, b).0] = value;
+        }
+        let inertia = hub_inertia();
+        let inverse = inertia.try_inverse().unwrap();
+        f.load_hub(&[Row::default(); 3], &rows, 3.0, &inertia, &inverse);
+        f.factorize();
+        assert_eq!(f.fallback_active(), fallback);
+        // 1 − cos² to a few ulps of 1 relative to 2e-8 in the fallback's case.
+        let sin2 = 1.0 - cos * cos;
+        let error = (f.min_ratio() / sin2 - 1.0).abs();
+        assert!(error < 1e-6, "{cos}: {} vs {sin2}", f.min_ratio());
+    }
+}

@@ -165,6 +165,22 @@ fn redundant_rows_get_zero_unknowns_and_consistent_systems_are_solved() {
 }
 
 #[test]
+fn a_zero_row_is_dropped_and_the_rest_of_its_block_kept() {
+    // Joint 0's first row is zero (no diagonal to compare a pivot with): only its unknown is
+    // dropped; the block's other row and joint 1 are solved exactly.
+    let mut mech = Mechanism::new(&[(2, &[0]), (1, &[0])], 1, 2);
+    mech.jac[0] = vec![0.0; 6];
+    let mut f = mech.factor(1e-10);
+    let x0 = [0.0, 1.5, -0.5];
+    let b = mech.rhs(&x0);
+    let mut x = b.clone();
+    f.solve(&mut x);
+    for (xi, e) in x.iter().zip(x0) {
+        assert!((xi - e).abs() < 1e-12, "{x:?}");
+    }
+}
+
+#[test]
 fn min_ratio_is_the_squared_sine_between_rows() {
     // Two one-row joints on one body with unit rows at cos θ = 0.6: S = [[1, 0.6], [0.6, 1]],
     // the second pivot 1 − 0.36 of its diagonal 1.
