@@ -435,17 +435,7 @@ fn dot4(a: &[f64], b: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Deterministic numbers in [-1, 1).
-    fn numbers(seed: u64) -> impl FnMut() -> f64 {
-        let mut s = seed;
-        move || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        }
-    }
+    use crate::mbs::test_numbers::numbers;
 
     /// A star of three bodies: body 0 the hub; joint 0 (3 rows) hub-body 1, joint 1 (2 rows)
     /// body 1-ground, joint 2 (4 rows) body 2-hub. D_c = B_c B_cᵀ with B_c of `inner` columns,

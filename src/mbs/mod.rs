@@ -65,6 +65,8 @@ pub mod linear;
 pub mod signal;
 pub mod sparse;
 pub mod system;
+#[cfg(test)]
+mod test_numbers;
 
 pub use body::{BodyRef, BodyState, BodyStates, Marker, RigidBody};
 pub use force::{

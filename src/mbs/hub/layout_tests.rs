@@ -1,6 +1,7 @@
 //! The layout's bookkeeping by hand, and the factor written through it against S = J M⁻¹ Jᵀ built
 //! from the joint rows' Jacobians on every body (the hub's part included), not from D and U.
 use super::*;
+use crate::mbs::test_numbers::numbers;
 
 /// Hub 0; component A: bodies 1 and 2 (joint 0 hub–1, joint 1 body 1–2, joint 4 body 2–ground,
 /// 3 + 5 + 2 rows on 12 coordinates), component B: body 3 (joint 2 body 3–hub, joint 3 ground–3,
@@ -38,13 +39,7 @@ fn components_sides_and_block_places_by_hand() {
 
 /// Per row of S: its Jacobian on each of the 4 bodies (6 numbers, zero off the joint's bodies).
 fn jacobians(seed: u64) -> Vec<[[f64; 6]; 4]> {
-    let mut s = seed;
-    let mut next = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    };
+    let mut next = numbers(seed);
     let mut rows = vec![[[0.0; 6]; 4]; 15];
     for (&(b1, b2), range) in JOINTS.iter().zip(&ROWS) {
         for row in &mut rows[range.clone()] {
@@ -96,10 +91,10 @@ fn s_matrix(jac: &[[[f64; 6]; 4]]) -> Vec<Vec<f64>> {
 fn load(f: &mut HubFactor, jac: &[[[f64; 6]; 4]]) {
     let layout = layout();
     let (s, m0) = (s_matrix(jac), hub_inverse_mass());
-    for a in 0..5 {
+    for (a, rows_a) in ROWS.iter().enumerate() {
         for b in (a..5).filter(|&b| layout.same_component(a, b)) {
             let (offset, sa, sb) = layout.block_of(a, b);
-            for (i, r) in ROWS[a].clone().enumerate() {
+            for (i, r) in rows_a.clone().enumerate() {
                 for (k, q) in ROWS[b]
                     .clone()
                     .enumerate()

@@ -2,17 +2,7 @@
 //! (two joints share a body exactly where S has a block), so every expected value is a product of
 //! J's numbers, never the factor's.
 use super::*;
-
-/// Deterministic numbers in [-1, 1).
-fn numbers(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed;
-    move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-}
+use crate::mbs::test_numbers::numbers;
 
 /// Joints given by (size, bodies): rows of random numbers in the 6 columns of each body.
 struct Mechanism {
@@ -165,6 +155,28 @@ fn redundant_rows_get_zero_unknowns_and_consistent_systems_are_solved() {
 }
 
 #[test]
+fn a_dependent_row_of_a_later_block_is_dropped_alone() {
+    // Blocks of 2, 4, 3 rows in a chain, eliminated in that order (weights 4, 5, 4; then 3
+    // against 4); the 4-row block's last row is the sum of its first two: only its unknown is
+    // zero, and the rows kept in that block (stored after the first block) solve exactly.
+    let mut mech = Mechanism::new(&[(2, &[0]), (4, &[0, 1]), (3, &[1])], 2, 6);
+    mech.jac[5] = mech.jac[2]
+        .iter()
+        .zip(&mech.jac[3])
+        .map(|(a, b)| a + b)
+        .collect();
+    let mut f = mech.factor(1e-10);
+    let mut next = numbers(8);
+    let x0: Vec<f64> = (0..9).map(|_| next()).collect();
+    let b = mech.rhs(&x0);
+    let mut x = b.clone();
+    f.solve(&mut x);
+    assert!(mech.residual(&x, &b) < 1e-12, "{}", mech.residual(&x, &b));
+    assert_eq!(x.iter().filter(|&&xi| xi == 0.0).count(), 1, "{x:?}");
+    assert!(x[2..6].contains(&0.0), "{x:?}");
+}
+
+#[test]
 fn a_zero_row_is_dropped_and_the_rest_of_its_block_kept() {
     // Joint 0's first row is zero (no diagonal to compare a pivot with): only its unknown is
     // dropped; the block's other row and joint 1 are solved exactly.
@@ -244,27 +256,25 @@ fn minimum_degree_orders_leaves_first_and_counts_the_fill() {
     let chain = Mechanism::new(&[(2, &[0]), (3, &[0, 1]), (1, &[1])], 2, 1);
     let p = BlockPattern::new(&chain.blocks, &chain.adjacent);
     assert_eq!((p.dim(), p.stored_values()), (6, 14 + 6 + 3));
-    // A star: a centre of 1 row and three leaves of 2 rows on the centre's body. The leaves
-    // (weight 1) go before the centre (weight 6): diagonals 1 + 3 · 4, three 1 × 2 blocks.
-    let star = [
-        (1, &[0, 1, 2][..]),
-        (2, &[0][..]),
-        (2, &[1][..]),
-        (2, &[2][..]),
-    ];
-    let star = Mechanism::new(&star, 3, 1);
-    let p = BlockPattern::new(&star.blocks, &star.adjacent);
+    // A star: a centre on bodies 0, 1, 2 and a leaf on each body.
+    let star = |centre: usize, leaf: usize| {
+        let joints = [
+            (centre, &[0, 1, 2][..]),
+            (leaf, &[0]),
+            (leaf, &[1]),
+            (leaf, &[2]),
+        ];
+        Mechanism::new(&joints, 3, 1)
+    };
+    // A centre of 1 row and leaves of 2: the leaves (weight 1) go before the centre (weight 6),
+    // no fill: diagonals 1 + 3 · 4, three 1 × 2 blocks.
+    let small_centre = star(1, 2);
+    let p = BlockPattern::new(&small_centre.blocks, &small_centre.adjacent);
     assert_eq!(p.stored_values(), 13 + 6);
     // A centre of 3 rows and leaves of 1 row: weights 3 all, the centre (index 0) first, and its
     // leaves become a clique: diagonals 9 + 3, column 0: three 1 × 3, then fill 1 × 1 twice
     // and once.
-    let star = [
-        (3, &[0, 1, 2][..]),
-        (1, &[0][..]),
-        (1, &[1][..]),
-        (1, &[2][..]),
-    ];
-    let star = Mechanism::new(&star, 3, 1);
+    let star = star(3, 1);
     let p = BlockPattern::new(&star.blocks, &star.adjacent);
     assert_eq!(p.stored_values(), 12 + 9 + 2 + 1);
     // Both orders solve their matrix.
