@@ -14,10 +14,12 @@ fn factor(a: &[f64], rel_tol: f64) -> PivotedCholesky {
 fn pivots_below_rel_tol_of_the_largest_diagonal_are_dropped() {
     // diag(5, 1e-3, 100): the tolerance is 1e-4 · 100 = 1e-2, so the middle unknown is
     // redundant (zero) and the others are b_i / a_ii; with rel_tol 1e-6 all three are kept.
-    // The rank-deficient one is factorised after a regular one of the same size, whose inverse
-    // must not leak into the dropped row and column.
+    // The rank-deficient one is factorised after a regular one of the same size (pivoted in the
+    // same order, 100 then 5 then the middle row), whose inverse must not leak into the dropped
+    // row and column.
     let a = [5.0, 0.0, 0.0, 0.0, 1e-3, 0.0, 0.0, 0.0, 100.0];
-    let mut chol = factor(&[5.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 100.0], 1e-4);
+    let regular = [5.0, 1.0, 0.5, 1.0, 2.0, 0.3, 0.5, 0.3, 100.0];
+    let mut chol = factor(&regular, 1e-4);
     assert_eq!(chol.rank(), 3);
     chol.matrix_mut().copy_from_slice(&a);
     chol.factorize();

@@ -10,8 +10,7 @@ const G: f64 = 9.81;
 const M_P: f64 = 1.0;
 const I_P: f64 = 0.01;
 const L_P: f64 = 1.0;
-/// A pendulum this long makes Φ_qᵀ Φ_q's largest eigenvalue about 1e5: the null space is
-/// found relative to it.
+/// A pendulum this long makes Φ_qᵀ Φ_q's largest eigenvalue about 1e5.
 const LONG: f64 = 300.0;
 const M_S: f64 = 2.0;
 const K_S: f64 = 800.0;
