@@ -295,7 +295,8 @@ mod tests {
     //! The dense matrices against their definitions: Φ_q holds each joint row's Jacobian in
     //! the columns of its bodies (v then ω, 6 per body, none for the ground), and
     //! M = diag(m I, A J Aᵀ), by hand for a body turned a quarter turn about z (its x axis is
-    //! global y, so the global inertia is diag(J_yy, J_xx, J_zz)).
+    //! global y, so the global inertia is diag(J_yy, J_xx, J_zz)). And the chopping of Newton
+    //! corrections by hand.
     use crate::mbs::body::{BodyRef, BodyState, RigidBody};
     use crate::mbs::joint::{Joint, JointKind, Row};
     use crate::mbs::signal::Inputs;
@@ -392,5 +393,19 @@ mod tests {
         }
         let m = system().mass_matrix();
         assert!((m - expected).norm() < 1e-14, "{}", system().mass_matrix());
+    }
+
+    #[test]
+    fn corrections_below_1e_13_of_the_largest_are_zeroed() {
+        // Largest 4: the threshold is 4e-13; 3.9e-13 and −1e-14 are dropped, 4.1e-13, −5e-13
+        // and the threshold itself (not below it) kept, zero stays zero.
+        let at = 1e-13 * 4.0;
+        let delta =
+            nalgebra::DVector::from_vec(vec![-4.0, 3.9e-13, -1e-14, 4.1e-13, -5e-13, at, 0.0]);
+        let chopped = System::chopped(delta);
+        assert_eq!(
+            chopped.as_slice(),
+            [-4.0, 0.0, 0.0, 4.1e-13, -5e-13, at, 0.0]
+        );
     }
 }
