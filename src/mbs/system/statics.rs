@@ -295,8 +295,8 @@ mod tests {
     //! The dense matrices against their definitions: Φ_q holds each joint row's Jacobian in
     //! the columns of its bodies (v then ω, 6 per body, none for the ground), and
     //! M = diag(m I, A J Aᵀ), by hand for a body turned a quarter turn about z (its x axis is
-    //! global y, so the global inertia is diag(J_yy, J_xx, J_zz)). And the chopping of Newton
-    //! corrections by hand.
+    //! global y, so the global inertia is diag(J_yy, J_xx, J_zz)). The tangent matrices of a
+    //! stretched spring in a general direction, and the chopping of Newton corrections, by hand.
     use crate::mbs::body::{BodyRef, BodyState, RigidBody};
     use crate::mbs::joint::{Joint, JointKind, Row};
     use crate::mbs::signal::Inputs;
@@ -393,6 +393,36 @@ mod tests {
         }
         let m = system().mass_matrix();
         assert!((m - expected).norm() < 1e-14, "{}", system().mass_matrix());
+    }
+
+    #[test]
+    fn tangents_of_a_stretched_spring_are_its_axial_and_lateral_stiffness_and_its_damping() {
+        // A free body whose centre is held by a spring-damper from the origin along
+        // e = (2, 3, 6) / 7, 7 m long, free length 5 m: tension F = 100 · 2 N. At the centre the
+        // spring makes no torque and takes none from a turn, so K = k e eᵀ + F / L (I − e eᵀ)
+        // and C = c e eᵀ in the translations, zero elsewhere.
+        let json = r#"{ "name": "spring", "gravity": [0.0, 0.0, 0.0],
+            "bodies": [{ "name": "b", "mass": 1.0, "inertia": [1.0, 2.0, 3.0], "position": [2.0, 3.0, 6.0] }],
+            "forces": [{ "type": "spring_damper", "name": "s", "body1": "ground", "point1": [0.0, 0.0, 0.0],
+                "body2": "b", "point2": [2.0, 3.0, 6.0], "stiffness": 100.0, "damping": 3.0, "free_length": 5.0 }] }"#;
+        let mut system = crate::mbs::file::MechanismFile::from_json(json)
+            .unwrap()
+            .build_system()
+            .unwrap();
+        let (k, c) = system.tangent_matrices(&nalgebra::DVector::zeros(0));
+        let e = Vector3::new(2.0, 3.0, 6.0) / 7.0;
+        let axial = e * e.transpose();
+        let lateral = Matrix3::identity() - axial;
+        let mut expected_k = DMatrix::zeros(6, 6);
+        let mut expected_c = DMatrix::zeros(6, 6);
+        expected_k
+            .view_mut((0, 0), (3, 3))
+            .copy_from(&(100.0 * axial + 200.0 / 7.0 * lateral));
+        expected_c
+            .view_mut((0, 0), (3, 3))
+            .copy_from(&(3.0 * axial));
+        assert!((&k - &expected_k).amax() < 1e-6, "{k}");
+        assert!((&c - &expected_c).amax() < 1e-6, "{c}");
     }
 
     #[test]
