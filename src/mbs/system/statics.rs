@@ -296,7 +296,8 @@ mod tests {
     //! the columns of its bodies (v then ω, 6 per body, none for the ground), and
     //! M = diag(m I, A J Aᵀ), by hand for a body turned a quarter turn about z (its x axis is
     //! global y, so the global inertia is diag(J_yy, J_xx, J_zz)). The tangent matrices of a
-    //! stretched spring in a general direction, and the chopping of Newton corrections, by hand.
+    //! stretched spring in a general direction, the assembly of a rod given the wrong length, and
+    //! the chopping of Newton corrections, by hand.
     use crate::mbs::body::{BodyRef, BodyState, RigidBody};
     use crate::mbs::joint::{Joint, JointKind, Row};
     use crate::mbs::signal::Inputs;
@@ -423,6 +424,35 @@ mod tests {
             .copy_from(&(3.0 * axial));
         assert!((&k - &expected_k).amax() < 1e-6, "{k}");
         assert!((&c - &expected_c).amax() < 1e-6, "{c}");
+    }
+
+    #[test]
+    fn assembly_splits_the_correction_evenly_and_the_velocity_by_mass() {
+        // Free bodies of 1 kg at (−0.5, 0, 0) and 3 kg at (0.5, 0, 0), the latter moving with
+        // (1, 1, 0), on a 2 m rod between their centres. The minimum-norm Newton corrections
+        // move both equally along the rod, to −1 and 1 (a mass-weighted correction would move
+        // the light one three times as far); the mass-weighted velocity projection removes the
+        // relative radial velocity keeping the momentum: both move with 0.75 along x.
+        let json = r#"{ "name": "rod", "gravity": [0.0, 0.0, 0.0],
+            "bodies": [
+                { "name": "a", "mass": 1.0, "inertia": [1.0, 1.0, 1.0], "position": [-0.5, 0.0, 0.0] },
+                { "name": "b", "mass": 3.0, "inertia": [1.0, 1.0, 1.0], "position": [0.5, 0.0, 0.0],
+                  "velocity": [1.0, 1.0, 0.0] }],
+            "joints": [{ "type": "distance", "name": "rod", "body1": "a", "point1": [-0.5, 0.0, 0.0],
+                "body2": "b", "point2": [0.5, 0.0, 0.0], "length": 2.0 }] }"#;
+        let mut system = crate::mbs::file::MechanismFile::from_json(json)
+            .unwrap()
+            .build_system()
+            .unwrap();
+        system.assemble().unwrap();
+        let (a, b) = (system.states().body(0), system.states().body(1));
+        let near = |x: Vector3<f64>, e: [f64; 3]| (x - Vector3::from(e)).amax() < 1e-10;
+        assert!(near(a.position(), [-1.0, 0.0, 0.0]), "{}", a.position());
+        assert!(near(b.position(), [1.0, 0.0, 0.0]), "{}", b.position());
+        assert!(near(a.velocity(), [0.75, 0.0, 0.0]), "{}", a.velocity());
+        assert!(near(b.velocity(), [0.75, 1.0, 0.0]), "{}", b.velocity());
+        let (p, v) = system.violation();
+        assert!(p < 1e-11 && v < 1e-11, "{p}, {v}");
     }
 
     #[test]
