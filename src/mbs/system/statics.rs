@@ -296,7 +296,7 @@ mod tests {
     //! the columns of its bodies (v then ω, 6 per body, none for the ground), and
     //! M = diag(m I, A J Aᵀ), by hand for a body turned a quarter turn about z (its x axis is
     //! global y, so the global inertia is diag(J_yy, J_xx, J_zz)). The tangent matrices of a
-    //! stretched spring in a general direction, the assembly of a rod given the wrong length, and
+    //! stretched spring in a general direction and of a spinning body, the assembly of a rod given the wrong length, and
     //! the chopping of Newton corrections, by hand.
     use crate::mbs::body::{BodyRef, BodyState, RigidBody};
     use crate::mbs::joint::{Joint, JointKind, Row};
@@ -424,6 +424,29 @@ mod tests {
             .copy_from(&(3.0 * axial));
         assert!((&k - &expected_k).amax() < 1e-6, "{k}");
         assert!((&c - &expected_c).amax() < 1e-6, "{c}");
+    }
+
+    #[test]
+    fn the_damping_tangent_of_a_spinning_body_is_its_gyroscopic_matrix() {
+        // h = −ω × A J Aᵀ ω for J = diag(1, 2, 3) spinning at ω = (0, 0, 1) about its z axis (at
+        // A = I): C = ∂(ω × J ω)/∂ω = [ω]× J − [J ω]× = [[0, 1, 0], [−2, 0, 0], [0, 0, 0]]
+        // (exact for central differences of a quadratic), and a turn δθ changes J ω by
+        // (2 δθ_y, −δθ_x, 0), so K = diag(1, 2, 0) in the rotations.
+        let json = r#"{ "name": "top", "gravity": [0.0, 0.0, 0.0],
+            "bodies": [{ "name": "b", "mass": 1.0, "inertia": [1.0, 2.0, 3.0], "position": [0.0, 0.0, 0.0],
+                "angular_velocity": [0.0, 0.0, 1.0] }] }"#;
+        let mut system = crate::mbs::file::MechanismFile::from_json(json)
+            .unwrap()
+            .build_system()
+            .unwrap();
+        let (k, c) = system.tangent_matrices(&nalgebra::DVector::zeros(0));
+        let (mut expected_k, mut expected_c) = (DMatrix::zeros(6, 6), DMatrix::zeros(6, 6));
+        expected_k[(3, 3)] = 1.0;
+        expected_k[(4, 4)] = 2.0;
+        expected_c[(3, 4)] = 1.0;
+        expected_c[(4, 3)] = -2.0;
+        assert!((&k - &expected_k).amax() < 1e-6, "{k}");
+        assert!((&c - &expected_c).amax() < 1e-9, "{c}");
     }
 
     #[test]
