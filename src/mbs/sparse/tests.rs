@@ -77,6 +77,19 @@ impl Mechanism {
         r / b.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
     }
 
+    /// Solves S x = S x0 for random x0 (consistent whatever the rank) with rel_tol 1e-10, checks
+    /// the residual to 1e-12 and returns x.
+    fn solve_consistent(&self, seed: u64) -> Vec<f64> {
+        let mut f = self.factor(1e-10);
+        let mut next = numbers(seed);
+        let x0: Vec<f64> = (0..self.jac.len()).map(|_| next()).collect();
+        let b = self.rhs(&x0);
+        let mut x = b.clone();
+        f.solve(&mut x);
+        assert!(self.residual(&x, &b) < 1e-12, "{}", self.residual(&x, &b));
+        x
+    }
+
     /// b = S x0 (consistent whatever the rank).
     fn rhs(&self, x0: &[f64]) -> Vec<f64> {
         let n = self.jac.len();
@@ -140,13 +153,7 @@ fn redundant_rows_get_zero_unknowns_and_consistent_systems_are_solved() {
         mech.jac[5 + r] = mech.jac[r].clone();
     }
     mech.jac[4] = mech.jac[3].clone();
-    let mut f = mech.factor(1e-10);
-    let mut next = numbers(4);
-    let x0: Vec<f64> = (0..9).map(|_| next()).collect();
-    let b = mech.rhs(&x0);
-    let mut x = b.clone();
-    f.solve(&mut x);
-    assert!(mech.residual(&x, &b) < 1e-12, "{}", mech.residual(&x, &b));
+    let x = mech.solve_consistent(4);
     assert_eq!(x.iter().filter(|&&xi| xi == 0.0).count(), 4, "{x:?}");
     // One of each pair of repeated rows is dropped, the other kept.
     for (r, s) in [(0, 5), (1, 6), (2, 7), (3, 4)] {
@@ -165,13 +172,7 @@ fn a_dependent_row_of_a_later_block_is_dropped_alone() {
         .zip(&mech.jac[3])
         .map(|(a, b)| a + b)
         .collect();
-    let mut f = mech.factor(1e-10);
-    let mut next = numbers(8);
-    let x0: Vec<f64> = (0..9).map(|_| next()).collect();
-    let b = mech.rhs(&x0);
-    let mut x = b.clone();
-    f.solve(&mut x);
-    assert!(mech.residual(&x, &b) < 1e-12, "{}", mech.residual(&x, &b));
+    let x = mech.solve_consistent(8);
     assert_eq!(x.iter().filter(|&&xi| xi == 0.0).count(), 1, "{x:?}");
     assert!(x[2..6].contains(&0.0), "{x:?}");
 }
