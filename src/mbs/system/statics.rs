@@ -296,7 +296,8 @@ mod tests {
     //! the columns of its bodies (v then ω, 6 per body, none for the ground), and
     //! M = diag(m I, A J Aᵀ), by hand for a body turned a quarter turn about z (its x axis is
     //! global y, so the global inertia is diag(J_yy, J_xx, J_zz)). The tangent matrices of a
-    //! stretched spring in a general direction and of a spinning body, the assembly of a rod given the wrong length, and
+    //! stretched spring in a general direction and of a spinning body, an equilibrium off the design
+    //! position, the assembly of a rod given the wrong length, and
     //! the chopping of Newton corrections, by hand.
     use crate::mbs::body::{BodyRef, BodyState, RigidBody};
     use crate::mbs::joint::{Joint, JointKind, Row};
@@ -447,6 +448,38 @@ mod tests {
         expected_c[(4, 3)] = -2.0;
         assert!((&k - &expected_k).amax() < 1e-6, "{k}");
         assert!((&c - &expected_c).amax() < 1e-9, "{c}");
+    }
+
+    #[test]
+    fn a_pendulum_on_a_torsion_spring_settles_where_the_torques_balance() {
+        // 1 kg, CoM 1 m below the pivot, a torsion spring of 20 N m/rad wound to 0.5 rad: at
+        // rest m g L sin θ = k (0.5 − θ), solved here by bisection. The Newton iterations must
+        // turn the bob off the circle's tangent back onto it and change the pivot's reaction.
+        let json = r#"{ "name": "torsion", "gravity": [0.0, -9.81, 0.0],
+            "bodies": [{ "name": "bob", "mass": 1.0, "inertia": [0.01, 0.01, 0.01], "position": [0.0, -1.0, 0.0] }],
+            "joints": [{ "type": "revolute", "name": "pivot", "body1": "ground", "body2": "bob",
+                "point": [0.0, 0.0, 0.0], "axis": [0.0, 0.0, 1.0] }],
+            "forces": [{ "type": "rotational_spring_damper", "name": "spring", "body1": "ground", "body2": "bob",
+                "point": [0.0, 0.0, 0.0], "axis": [0.0, 0.0, 1.0], "stiffness": 20.0, "damping": 0.0,
+                "free_angle": 0.5 }] }"#;
+        let mut system = crate::mbs::file::MechanismFile::from_json(json)
+            .unwrap()
+            .build_system()
+            .unwrap();
+        system.static_equilibrium().unwrap();
+        let balance = |t: f64| 9.81 * t.sin() - 20.0 * (0.5 - t);
+        let (mut lo, mut hi) = (0.0, 0.5);
+        while hi - lo > 1e-15 {
+            let mid = 0.5 * (lo + hi);
+            if balance(mid) > 0.0 {
+                hi = mid
+            } else {
+                lo = mid
+            }
+        }
+        let p = system.states().body(0).position();
+        let expected = Vector3::new(lo.sin(), -lo.cos(), 0.0);
+        assert!((p - expected).amax() < 1e-10, "{p} vs {expected}");
     }
 
     #[test]
