@@ -295,7 +295,10 @@ mod tests {
     //! The dense matrices against their definitions: Φ_q holds each joint row's Jacobian in
     //! the columns of its bodies (v then ω, 6 per body, none for the ground), and
     //! M = diag(m I, A J Aᵀ), by hand for a body turned a quarter turn about z (its x axis is
-    //! global y, so the global inertia is diag(J_yy, J_xx, J_zz)).
+    //! global y, so the global inertia is diag(J_yy, J_xx, J_zz)). The tangent matrices of a
+    //! stretched spring in a general direction and of a spinning body, an equilibrium off the design
+    //! position, the assembly of a rod given the wrong length, and
+    //! the chopping of Newton corrections, by hand.
     use crate::mbs::body::{BodyRef, BodyState, RigidBody};
     use crate::mbs::joint::{Joint, JointKind, Row};
     use crate::mbs::signal::Inputs;
@@ -392,5 +395,133 @@ mod tests {
         }
         let m = system().mass_matrix();
         assert!((m - expected).norm() < 1e-14, "{}", system().mass_matrix());
+    }
+
+    #[test]
+    fn tangents_of_a_stretched_spring_are_its_axial_and_lateral_stiffness_and_its_damping() {
+        // A free body whose centre is held by a spring-damper from the origin along
+        // e = (2, 3, 6) / 7, 7 m long, free length 5 m: tension F = 100 · 2 N. At the centre the
+        // spring makes no torque and takes none from a turn, so K = k e eᵀ + F / L (I − e eᵀ)
+        // and C = c e eᵀ in the translations, zero elsewhere.
+        let json = r#"{ "name": "spring", "gravity": [0.0, 0.0, 0.0],
+            "bodies": [{ "name": "b", "mass": 1.0, "inertia": [1.0, 2.0, 3.0], "position": [2.0, 3.0, 6.0] }],
+            "forces": [{ "type": "spring_damper", "name": "s", "body1": "ground", "point1": [0.0, 0.0, 0.0],
+                "body2": "b", "point2": [2.0, 3.0, 6.0], "stiffness": 100.0, "damping": 3.0, "free_length": 5.0 }] }"#;
+        let mut system = crate::mbs::file::MechanismFile::from_json(json)
+            .unwrap()
+            .build_system()
+            .unwrap();
+        let (k, c) = system.tangent_matrices(&nalgebra::DVector::zeros(0));
+        let e = Vector3::new(2.0, 3.0, 6.0) / 7.0;
+        let axial = e * e.transpose();
+        let lateral = Matrix3::identity() - axial;
+        let mut expected_k = DMatrix::zeros(6, 6);
+        let mut expected_c = DMatrix::zeros(6, 6);
+        expected_k
+            .view_mut((0, 0), (3, 3))
+            .copy_from(&(100.0 * axial + 200.0 / 7.0 * lateral));
+        expected_c
+            .view_mut((0, 0), (3, 3))
+            .copy_from(&(3.0 * axial));
+        assert!((&k - &expected_k).amax() < 1e-6, "{k}");
+        assert!((&c - &expected_c).amax() < 1e-6, "{c}");
+    }
+
+    #[test]
+    fn the_damping_tangent_of_a_spinning_body_is_its_gyroscopic_matrix() {
+        // h = −ω × A J Aᵀ ω for J = diag(1, 2, 3) spinning at ω = (0, 0, 1) about its z axis (at
+        // A = I): C = ∂(ω × J ω)/∂ω = [ω]× J − [J ω]× = [[0, 1, 0], [−2, 0, 0], [0, 0, 0]]
+        // (exact for central differences of a quadratic), and a turn δθ changes J ω by
+        // (2 δθ_y, −δθ_x, 0), so K = diag(1, 2, 0) in the rotations.
+        let json = r#"{ "name": "top", "gravity": [0.0, 0.0, 0.0],
+            "bodies": [{ "name": "b", "mass": 1.0, "inertia": [1.0, 2.0, 3.0], "position": [0.0, 0.0, 0.0],
+                "angular_velocity": [0.0, 0.0, 1.0] }] }"#;
+        let mut system = crate::mbs::file::MechanismFile::from_json(json)
+            .unwrap()
+            .build_system()
+            .unwrap();
+        let (k, c) = system.tangent_matrices(&nalgebra::DVector::zeros(0));
+        let (mut expected_k, mut expected_c) = (DMatrix::zeros(6, 6), DMatrix::zeros(6, 6));
+        expected_k[(3, 3)] = 1.0;
+        expected_k[(4, 4)] = 2.0;
+        expected_c[(3, 4)] = 1.0;
+        expected_c[(4, 3)] = -2.0;
+        assert!((&k - &expected_k).amax() < 1e-6, "{k}");
+        assert!((&c - &expected_c).amax() < 1e-9, "{c}");
+    }
+
+    #[test]
+    fn a_pendulum_on_a_torsion_spring_settles_where_the_torques_balance() {
+        // 1 kg, CoM 1 m below the pivot, a torsion spring of 20 N m/rad wound to 0.5 rad: at
+        // rest m g L sin θ = k (0.5 − θ), solved here by bisection. The Newton iterations must
+        // turn the bob off the circle's tangent back onto it and change the pivot's reaction.
+        let json = r#"{ "name": "torsion", "gravity": [0.0, -9.81, 0.0],
+            "bodies": [{ "name": "bob", "mass": 1.0, "inertia": [0.01, 0.01, 0.01], "position": [0.0, -1.0, 0.0] }],
+            "joints": [{ "type": "revolute", "name": "pivot", "body1": "ground", "body2": "bob",
+                "point": [0.0, 0.0, 0.0], "axis": [0.0, 0.0, 1.0] }],
+            "forces": [{ "type": "rotational_spring_damper", "name": "spring", "body1": "ground", "body2": "bob",
+                "point": [0.0, 0.0, 0.0], "axis": [0.0, 0.0, 1.0], "stiffness": 20.0, "damping": 0.0,
+                "free_angle": 0.5 }] }"#;
+        let mut system = crate::mbs::file::MechanismFile::from_json(json)
+            .unwrap()
+            .build_system()
+            .unwrap();
+        system.static_equilibrium().unwrap();
+        let balance = |t: f64| 9.81 * t.sin() - 20.0 * (0.5 - t);
+        let (mut lo, mut hi) = (0.0, 0.5);
+        while hi - lo > 1e-15 {
+            let mid = 0.5 * (lo + hi);
+            if balance(mid) > 0.0 {
+                hi = mid
+            } else {
+                lo = mid
+            }
+        }
+        let p = system.states().body(0).position();
+        let expected = Vector3::new(lo.sin(), -lo.cos(), 0.0);
+        assert!((p - expected).amax() < 1e-10, "{p} vs {expected}");
+    }
+
+    #[test]
+    fn assembly_splits_the_correction_evenly_and_the_velocity_by_mass() {
+        // Free bodies of 1 kg at (−0.5, 0, 0) and 3 kg at (0.5, 0, 0), the latter moving with
+        // (1, 1, 0), on a 2 m rod between their centres. The minimum-norm Newton corrections
+        // move both equally along the rod, to −1 and 1 (a mass-weighted correction would move
+        // the light one three times as far); the mass-weighted velocity projection removes the
+        // relative radial velocity keeping the momentum: both move with 0.75 along x.
+        let json = r#"{ "name": "rod", "gravity": [0.0, 0.0, 0.0],
+            "bodies": [
+                { "name": "a", "mass": 1.0, "inertia": [1.0, 1.0, 1.0], "position": [-0.5, 0.0, 0.0] },
+                { "name": "b", "mass": 3.0, "inertia": [1.0, 1.0, 1.0], "position": [0.5, 0.0, 0.0],
+                  "velocity": [1.0, 1.0, 0.0] }],
+            "joints": [{ "type": "distance", "name": "rod", "body1": "a", "point1": [-0.5, 0.0, 0.0],
+                "body2": "b", "point2": [0.5, 0.0, 0.0], "length": 2.0 }] }"#;
+        let mut system = crate::mbs::file::MechanismFile::from_json(json)
+            .unwrap()
+            .build_system()
+            .unwrap();
+        system.assemble().unwrap();
+        let (a, b) = (system.states().body(0), system.states().body(1));
+        let near = |x: Vector3<f64>, e: [f64; 3]| (x - Vector3::from(e)).amax() < 1e-10;
+        assert!(near(a.position(), [-1.0, 0.0, 0.0]), "{}", a.position());
+        assert!(near(b.position(), [1.0, 0.0, 0.0]), "{}", b.position());
+        assert!(near(a.velocity(), [0.75, 0.0, 0.0]), "{}", a.velocity());
+        assert!(near(b.velocity(), [0.75, 1.0, 0.0]), "{}", b.velocity());
+        let (p, v) = system.violation();
+        assert!(p < 1e-11 && v < 1e-11, "{p}, {v}");
+    }
+
+    #[test]
+    fn corrections_below_1e_13_of_the_largest_are_zeroed() {
+        // Largest 4: the threshold is 4e-13; 3.9e-13 and −1e-14 are dropped, 4.1e-13, −5e-13
+        // and the threshold itself (not below it) kept, zero stays zero.
+        let at = 1e-13 * 4.0;
+        let delta =
+            nalgebra::DVector::from_vec(vec![-4.0, 3.9e-13, -1e-14, 4.1e-13, -5e-13, at, 0.0]);
+        let chopped = System::chopped(delta);
+        assert_eq!(
+            chopped.as_slice(),
+            [-4.0, 0.0, 0.0, 4.1e-13, -5e-13, at, 0.0]
+        );
     }
 }
