@@ -187,7 +187,9 @@ impl CvsaDamperElement {
         );
     }
 
-    fn check(&self) -> Result<(), ParameterError> {
+    /// The element's parameters checked together; the hydraulic valves' calibration against the
+    /// map (a few thousand valve evaluations) only with `calibration`.
+    fn check(&self, calibration: bool) -> Result<(), ParameterError> {
         let m = &self.map;
         let ok = m.current_min < m.current_max
             && m.knee_velocity > 0.0
@@ -236,7 +238,7 @@ impl CvsaDamperElement {
                 self.name
             )));
         }
-        if self.model == DamperModel::Hydraulic {
+        if calibration && self.model == DamperModel::Hydraulic {
             h.check_calibration(m)
                 .map_err(|e| ParameterError(format!("damper '{}': {e}", self.name)))?;
         }
@@ -283,8 +285,14 @@ impl ForceElement for CvsaDamperElement {
         "hydraulic.calibration_velocity" => hydraulic.calibration_velocity,
     );
 
-    fn validate(&self) -> Result<(), ParameterError> {
-        self.check()
+    /// The calibration depends on the map and the hydraulic data alone: a new valve current (set
+    /// by the controller every step), lag, linear damping or design length leaves it as it was.
+    fn validate(&self, changed: usize) -> Result<(), ParameterError> {
+        let calibration = self
+            .parameters()
+            .get(changed)
+            .is_none_or(|p| p.starts_with("map.") || p.starts_with("hydraulic."));
+        self.check(calibration)
     }
 
     fn name(&self) -> &str {
@@ -445,6 +453,43 @@ pub fn build(
     element.current = s.current;
     element.map = s.map;
     element.hydraulic = s.hydraulic;
-    element.check().map_err(|e| invalid(path, e.0))?;
+    element.check(true).map_err(|e| invalid(path, e.0))?;
     Ok(Box::new(element))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mbs::BodyRef;
+    use nalgebra::{Matrix3, Vector3};
+
+    #[test]
+    fn a_new_valve_current_leaves_the_calibration_unchecked_a_map_or_hydraulic_change_checks_it() {
+        // A 60 N seal friction is steeper at rest than the reference map's softest compression
+        // valve (2400 N s/m against 60 N / 0.02 m/s = 3000 N s/m; the hydraulic damper's
+        // tests): refused wherever the calibration is checked. A controller sets the current
+        // every step; the calibration (a few thousand valve evaluations) does not depend on it.
+        let at = |body| Marker {
+            body,
+            point: Vector3::zeros(),
+            frame: Matrix3::identity(),
+        };
+        let markers = (at(BodyRef::Ground), at(BodyRef::Body(0)));
+        let mut e =
+            CvsaDamperElement::new("d".into(), markers, 0.5, DamperModel::Hydraulic, 0.0);
+        assert_eq!(e.check(true), Ok(()));
+        e.hydraulic.friction = 60.0;
+        let names = e.parameters();
+        let index = |name: &str| names.iter().position(|p| *p == name).unwrap();
+        for changed in ["hydraulic.friction", "hydraulic.valve_area_soft", "map.slope_soft"] {
+            let refused = e.validate(index(changed)).unwrap_err().0;
+            assert!(refused.contains("seal friction (60 N)"), "{changed}: {refused}");
+        }
+        for changed in ["current", "valve_time_constant", "linear_damping", "design_length"] {
+            assert_eq!(e.validate(index(changed)), Ok(()), "{changed}");
+        }
+        // The map and linear models have no hydraulic valves to calibrate.
+        e.model = DamperModel::Map;
+        assert_eq!(e.validate(index("hydraulic.friction")), Ok(()));
+    }
 }

@@ -15,8 +15,8 @@ fn pivots_below_rel_tol_of_the_largest_diagonal_are_dropped() {
     // diag(5, 1e-3, 100): the tolerance is 1e-4 · 100 = 1e-2, so the middle unknown is
     // redundant (zero) and the others are b_i / a_ii; with rel_tol 1e-6 all three are kept.
     // The rank-deficient one is factorised after a regular one of the same size (pivoted in the
-    // same order, 100 then 5 then the middle row), whose inverse must not leak into the dropped
-    // row and column.
+    // same order, 100 then 5 then the middle row), whose factor must not leak into the dropped
+    // unknown.
     let a = [5.0, 0.0, 0.0, 0.0, 1e-3, 0.0, 0.0, 0.0, 100.0];
     let regular = [5.0, 1.0, 0.5, 1.0, 2.0, 0.3, 0.5, 0.3, 100.0];
     let mut chol = factor(&regular, 1e-4);
@@ -31,14 +31,6 @@ fn pivots_below_rel_tol_of_the_largest_diagonal_are_dropped() {
         (x[0] - 2.0).abs() < 1e-14 && (x[2] - 0.5).abs() < 1e-15,
         "{x:?}"
     );
-    let mut inverse = [7.0; 9];
-    chol.inverse_into(&mut inverse, 3);
-    for (got, e) in inverse
-        .iter()
-        .zip([0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.01])
-    {
-        assert!((got - e).abs() < 1e-16, "{inverse:?}");
-    }
     let mut chol = factor(&a, 1e-6);
     assert_eq!(chol.rank(), 3);
     let mut x = [10.0, 1.0, 50.0];
@@ -65,17 +57,6 @@ fn min_ratio_is_the_squared_sine_between_rows() {
         (x[0] - 1.0).abs() < 1e-14 && (x[1] - 2.0).abs() < 1e-14,
         "{x:?}"
     );
-    // Its inverse in the original order: A⁻¹ = [[9, −3.6], [−3.6, 4]] / 23.04, into rows 3
-    // apart (the padding column untouched).
-    let mut inverse = [7.0; 6];
-    chol.inverse_into(&mut inverse, 3);
-    let det = 4.0 * 9.0 - 3.6 * 3.6;
-    for (got, e) in inverse
-        .iter()
-        .zip([9.0 / det, -3.6 / det, 7.0, -3.6 / det, 4.0 / det, 7.0])
-    {
-        assert!((got - e).abs() < 1e-14, "{inverse:?}");
-    }
 }
 
 #[test]

@@ -211,9 +211,10 @@ pub trait ForceElement: CloneElement + Send + Sync {
         Err(ParameterError(format!("no parameter {index}")))
     }
 
-    /// Checks the element's parameters together after a change (the engine rolls a refused
-    /// change back).
-    fn validate(&self) -> Result<(), ParameterError> {
+    /// Checks the element's parameters together after parameter `changed` (of
+    /// [`Self::parameters`]) was set (the engine rolls a refused change back). A controller may
+    /// set a parameter every step: what the change cannot have affected need not be checked.
+    fn validate(&self, _changed: usize) -> Result<(), ParameterError> {
         Ok(())
     }
 }
@@ -482,7 +483,7 @@ mod tests {
             e.set_parameter(0, 1.0),
             Err(ParameterError("no parameter 0".into()))
         );
-        assert_eq!(e.validate(), Ok(()));
+        assert_eq!(e.validate(0), Ok(()));
     }
 
     #[test]

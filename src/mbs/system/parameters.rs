@@ -197,7 +197,7 @@ impl System {
                 let element = &mut self.forces[i];
                 if let Err(e) = element
                     .set_parameter(k, value)
-                    .and_then(|()| element.validate())
+                    .and_then(|()| element.validate(k))
                 {
                     let _ = element.set_parameter(k, old);
                     return Err(refuse(self, e.0));
