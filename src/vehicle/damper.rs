@@ -475,17 +475,28 @@ mod tests {
             frame: Matrix3::identity(),
         };
         let markers = (at(BodyRef::Ground), at(BodyRef::Body(0)));
-        let mut e =
-            CvsaDamperElement::new("d".into(), markers, 0.5, DamperModel::Hydraulic, 0.0);
+        let mut e = CvsaDamperElement::new("d".into(), markers, 0.5, DamperModel::Hydraulic, 0.0);
         assert_eq!(e.check(true), Ok(()));
         e.hydraulic.friction = 60.0;
         let names = e.parameters();
         let index = |name: &str| names.iter().position(|p| *p == name).unwrap();
-        for changed in ["hydraulic.friction", "hydraulic.valve_area_soft", "map.slope_soft"] {
+        for changed in [
+            "hydraulic.friction",
+            "hydraulic.valve_area_soft",
+            "map.slope_soft",
+        ] {
             let refused = e.validate(index(changed)).unwrap_err().0;
-            assert!(refused.contains("seal friction (60 N)"), "{changed}: {refused}");
+            assert!(
+                refused.contains("seal friction (60 N)"),
+                "{changed}: {refused}"
+            );
         }
-        for changed in ["current", "valve_time_constant", "linear_damping", "design_length"] {
+        for changed in [
+            "current",
+            "valve_time_constant",
+            "linear_damping",
+            "design_length",
+        ] {
             assert_eq!(e.validate(index(changed)), Ok(()), "{changed}");
         }
         // The map and linear models have no hydraulic valves to calibrate.
