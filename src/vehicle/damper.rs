@@ -231,10 +231,14 @@ impl CvsaDamperElement {
             h.friction_velocity,
             h.calibration_velocity,
         ];
-        if positive.iter().any(|&x| x <= 0.0) || h.rod_diameter >= h.piston_diameter {
+        if positive.iter().any(|&x| x <= 0.0)
+            || h.rod_diameter >= h.piston_diameter
+            || h.cracking_pressure < 0.0
+        {
             return Err(ParameterError(format!(
-                "damper '{}': hydraulic sizes, oil and gas data must be positive and the rod \
-                 thinner than the piston",
+                "damper '{}': hydraulic sizes, oil and gas data must be positive, the rod \
+                 thinner than the piston and the check valves' cracking pressure not negative \
+                 (their opening is measured from the closed valve at zero pressure drop)",
                 self.name
             )));
         }
@@ -499,6 +503,21 @@ mod tests {
         ] {
             assert_eq!(e.validate(index(changed)), Ok(()), "{changed}");
         }
+        // A negative cracking pressure would leave the check valves no closed state to open
+        // from (their opening is measured from the valve at zero pressure drop).
+        e.hydraulic.friction = 40.0;
+        e.hydraulic.cracking_pressure = -1e6;
+        let refused = e
+            .validate(index("hydraulic.cracking_pressure"))
+            .unwrap_err()
+            .0;
+        assert!(
+            refused.contains("cracking pressure not negative"),
+            "{refused}"
+        );
+        e.hydraulic.cracking_pressure = 0.0;
+        assert_eq!(e.validate(index("hydraulic.cracking_pressure")), Ok(()));
+        e.hydraulic.friction = 60.0;
         // The map and linear models have no hydraulic valves to calibrate.
         e.model = DamperModel::Map;
         assert_eq!(e.validate(index("hydraulic.friction")), Ok(()));
