@@ -8,7 +8,7 @@
 //! iterations without progress, src/mbs/system/continuation.rs; the white-noise road is
 //! generated as time reaches it, a scaled road's peak a pass of at most 10^5 samples per wheel;
 //! the full cars' initializations, their own continuation and embedded road, took at most
-//! 3.6x their default run over 132 designs each: docs/reliability.md).
+//! 0.7x and 2.8x their default run over 532 designs each: docs/reliability.md).
 //!
 //! The five most influential parameters come from a one-at-a-time screening (each parameter
 //! from its start value to each bound, the whole default experiment), run here for every FMU
@@ -45,14 +45,13 @@ use suspension_fmu_host::Fmu;
 const CORNER_PARAMETERS: usize = 5;
 const DESIGNS: usize = 500;
 /// The hypercube designs in CI where 500 do not fit the sweep's share of the CI budget (at most
-/// about 10 min of wall time on 2 cores over the 752 s of the rest): a full car costs about
-/// 2.7 to 3.3 s of computing per design (132 designs: 351 s CarPlant, 433 s SemiActiveCar
-/// with their default runs, at a load of 7 to 13), so 500 per car would add about 45 min of
-/// computing. Nor would every car design meet the 10x bound: a map-damper CarPlant design
-/// with `max_step` 0.28 ms (four substeps per step) and 3822 ISO-road harmonics (the default
-/// 1000) stepped 9.5x its default run, and the declared ranges reach 0.2 ms and 5000
-/// harmonics. FourPosterRoad runs its 500 (about 140 s of computing). `PARAMETER_ALL=1` runs
-/// 500 for the cars too (docs/reliability.md).
+/// about 10 min of wall time on 2 cores over the 752 s of the rest): the cars' 500 designs
+/// (532 with the corners) took 982 s (CarPlant) and 1482 s (SemiActiveCar) of computing, about
+/// 41 min together. Nor do they meet the 10x bound: with `max_step` 0.229 ms (five substeps
+/// per step) on the ISO road a hydraulic CarPlant design stepped 26.4x its default run and a
+/// map-damper SemiActiveCar design with 4600 harmonics (the default 1000) 13.5x; the declared
+/// ranges reach 0.2 ms and 5000 harmonics. FourPosterRoad runs its 500 (about 140 s of
+/// computing). `PARAMETER_ALL=1` runs 500 for the cars too (docs/reliability.md).
 const DESIGNS_CI: &[(&str, usize)] = &[("CarPlant", 16), ("SemiActiveCar", 16)];
 /// The steps of no design may take more than this many times the default run of its
 /// configuration (the model's switches at the design's values, every other parameter at its

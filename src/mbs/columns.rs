@@ -211,15 +211,7 @@ fn combine_group<const G: usize, const FUSED: bool>(
 mod tests {
     use super::*;
     use crate::mbs::dense::PivotedCholesky;
-
-    /// Deterministic numbers in [-1, 1]: sines of a growing argument.
-    fn numbers(seed: u64) -> impl FnMut() -> f64 {
-        let mut k = seed as f64;
-        move || {
-            k += 1.0;
-            (k * 12.9898).sin()
-        }
-    }
+    use crate::mbs::test_numbers::numbers;
 
     /// The baseline variant and this CPU's (the same one where it lacks AVX2 or FMA).
     fn variants() -> [Columns; 2] {
